@@ -1,0 +1,57 @@
+// lightshafts: a standalone headless Vulkan context for the tools and the tests.
+//
+// It plays the part of a host engine: it owns an instance, a device and a queue, and drives the
+// Renderer through the same public API an embedding engine uses (DeviceInfo + record()).
+// Environment: LIGHTSHAFTS_VALIDATION=1 enables the Khronos validation layer with a messenger
+// (tests always set it); LIGHTSHAFTS_DEVICE=<substring or index> picks a physical device.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "lightshafts/image.h"
+#include "lightshafts/renderer.h"
+
+namespace lightshafts {
+
+struct ContextOptions {
+  bool validation = false;               // also enabled by LIGHTSHAFTS_VALIDATION=1
+  bool synchronizationValidation = false;// also enabled by LIGHTSHAFTS_VALIDATION=sync
+  std::string device;                    // substring of the device name or an index; also LIGHTSHAFTS_DEVICE
+  bool quiet = false;                    // do not print validation messages to stderr
+};
+
+class HeadlessContext {
+ public:
+  // Throws std::runtime_error with one clear sentence (no Vulkan loader, no device, missing layer...).
+  static std::unique_ptr<HeadlessContext> create(const ContextOptions& options = {});
+  ~HeadlessContext();
+  HeadlessContext(const HeadlessContext&) = delete;
+  HeadlessContext& operator=(const HeadlessContext&) = delete;
+
+  DeviceInfo deviceInfo(uint32_t framesInFlight = 1) const;  // colour format RGBA32F
+  const std::string& deviceName() const;
+  std::string driverInfo() const;
+  bool validationEnabled() const;
+  uint32_t validationErrors() const;  // errors and warnings reported by the layer so far
+  std::string lastValidationMessage() const;
+
+  struct Frame {
+    ImageRgb image;
+    FrameStats stats;
+    double wallMs = 0;  // CPU wall time around submit + wait
+    int attempts = 1;   // > 1 when the first frame overflowed the sub-volume buffer
+  };
+  // Renders the renderer's current scene into a fresh float target (cleared to 0) and reads it back.
+  // Re-renders when the sub-volume buffer overflowed (the renderer grows it). Throws on failure.
+  Frame render(Renderer& renderer, uint32_t width, uint32_t height);
+
+  struct Impl;
+
+ private:
+  explicit HeadlessContext(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lightshafts

@@ -1,0 +1,116 @@
+// lightshafts: scene description shared by every method (GPU proposed method, CPU reference, ...).
+//
+// Conventions (docs/conventions.md): right-handed world, z up, metres. The mean water surface is
+// z = 0 and water lies below the height field z = h(x, y). Radiance is W m^-2 sr^-1 per channel;
+// the three RGB channels are independent wavelengths.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lightshafts {
+
+using Vec2 = std::array<double, 2>;
+using Vec3 = std::array<double, 3>;
+using Rgb = std::array<double, 3>;
+
+struct Camera {
+  Vec3 position{0.0, 0.0, -4.0};  // [m], must be under water for the shafts to be seen
+  Vec3 lookAt{6.0, 0.0, -1.0};    // [m]
+  Vec3 up{0.0, 0.0, 1.0};         // need not be orthogonal to the view direction
+  double fovYDeg = 60.0;          // full vertical field of view, (0, 179]
+  uint32_t width = 640;           // [pixels]
+  uint32_t height = 480;          // [pixels]
+};
+
+struct Sun {
+  double zenithDeg = 30.0;   // [0, 90]; 90 = on the horizon (no light enters)
+  double azimuthDeg = 0.0;   // from +x toward +y
+  Rgb irradiance{1000.0, 1000.0, 1000.0};  // [W/m^2] on a plane facing the sun, above water
+  double angularDiameterDeg = 0.53;        // [deg], >= 0; blurs caustic foci
+};
+
+enum class PhaseModel { Isotropic, HenyeyGreenstein };
+
+struct Water {
+  double ior = 1.333;
+  Rgb absorption{0.34, 0.0565, 0.00922};  // a [1/m] (Pope & Fry 1997 at 650/550/450 nm)
+  Rgb scattering{0.0017, 0.0035, 0.0079}; // b [1/m]
+  PhaseModel phase = PhaseModel::HenyeyGreenstein;
+  double g = 0.9;                          // HG asymmetry, (-1, 1)
+  Rgb ambient{0.0, 0.0, 0.0};              // radiance A; in-scatter source is b * A
+};
+
+struct Wave {
+  double amplitude = 0.0;   // [m], >= 0
+  double wavelength = 1.0;  // [m], > 0
+  double directionDeg = 0.0;
+  double phaseDeg = 0.0;
+};
+
+struct Surface {
+  double size = 16.0;       // [m] side of the square patch
+  Vec2 center{0.0, 0.0};    // [m]
+  uint32_t resolution = 128;  // vertices per side, >= 2
+  std::vector<Wave> waves;  // empty = flat water
+  double time = 0.0;        // [s]; each wave's phase advances by omega*t, omega^2 = g k (deep water)
+};
+
+struct Sky {
+  Rgb radiance{0.0, 0.0, 0.0};  // above-water sky radiance, seen through Snell's window
+};
+
+enum class Method { Proposed, Reference, Conventional };
+
+// How each fragment integrates its segment (a speed/accuracy knob of the proposed method).
+enum class Quadrature { ClosedForm, Gauss2, Gauss4 };
+
+struct Render {
+  double maxDistance = 60.0;  // [m] where view rays end if they meet nothing
+  Method method = Method::Proposed;
+  Quadrature quadrature = Quadrature::ClosedForm;
+  bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
+  uint32_t segments = 1;      // extra uniform splits of every volume along the rays, >= 1
+  uint32_t slabs = 8;         // conventional method: slabs per volume
+};
+
+struct Scene {
+  Camera camera;
+  Sun sun;
+  Water water;
+  Surface surface;
+  Sky sky;
+  Render render;
+};
+
+// The built-in default scene: wavy surface, sun at 30 deg, eye a few metres down looking toward
+// the sun's side. Used when no scene file is given.
+Scene defaultScene();
+
+// Parses a JSON scene; keys absent from the document keep the defaults above, so a file only
+// needs what differs. Throws SceneError naming the key ("camera.width: ...") on any problem:
+// malformed JSON, wrong types, out-of-range values, NaN/Inf, unknown keys, sizes that would need
+// more memory than the limits in limits() allow.
+Scene parseScene(const std::string& jsonText);
+Scene loadScene(const std::string& path);  // also: missing/unreadable file -> SceneError
+// Validates a Scene built in code (the same checks parseScene applies).
+void validateScene(const Scene& scene);
+std::string sceneToJson(const Scene& scene);  // canonical JSON of every key
+
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Hard limits that keep a render within memory; checked before anything is allocated.
+struct Limits {
+  uint32_t maxResolution = 4096;  // surface vertices per side
+  uint32_t maxImageSide = 16384;  // pixels
+  uint64_t maxPixels = 64ull << 20;
+  uint32_t maxWaves = 64;
+};
+constexpr Limits limits() { return {}; }
+
+}  // namespace lightshafts

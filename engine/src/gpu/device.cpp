@@ -1,0 +1,172 @@
+#include "gpu/device.h"
+
+namespace lightshafts::gpu {
+
+const char* resultName(VkResult r) {
+  switch (r) {
+#define LS_CASE(x) \
+  case x:          \
+    return #x;
+    LS_CASE(VK_SUCCESS)
+    LS_CASE(VK_NOT_READY)
+    LS_CASE(VK_TIMEOUT)
+    LS_CASE(VK_INCOMPLETE)
+    LS_CASE(VK_ERROR_OUT_OF_HOST_MEMORY)
+    LS_CASE(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+    LS_CASE(VK_ERROR_INITIALIZATION_FAILED)
+    LS_CASE(VK_ERROR_DEVICE_LOST)
+    LS_CASE(VK_ERROR_MEMORY_MAP_FAILED)
+    LS_CASE(VK_ERROR_LAYER_NOT_PRESENT)
+    LS_CASE(VK_ERROR_EXTENSION_NOT_PRESENT)
+    LS_CASE(VK_ERROR_FEATURE_NOT_PRESENT)
+    LS_CASE(VK_ERROR_INCOMPATIBLE_DRIVER)
+    LS_CASE(VK_ERROR_TOO_MANY_OBJECTS)
+    LS_CASE(VK_ERROR_FORMAT_NOT_SUPPORTED)
+    LS_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
+#undef LS_CASE
+    default:
+      return "VkResult error";
+  }
+}
+
+uint32_t findMemoryType(const DeviceRef& dev, uint32_t typeBits, MemoryKind kind) {
+  const VkMemoryPropertyFlags want = kind == MemoryKind::HostVisible
+                                         ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                         : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (uint32_t i = 0; i < dev.memory.memoryTypeCount; ++i) {
+      if (!(typeBits & (1u << i))) continue;
+      const VkMemoryPropertyFlags f = dev.memory.memoryTypes[i].propertyFlags;
+      if ((f & want) == want || (pass == 1 && kind == MemoryKind::DeviceLocal)) return i;
+    }
+  }
+  throw VulkanError("no suitable Vulkan memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
+}
+
+Buffer::Buffer(const DeviceRef& dev, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind, const char* name)
+    : dev_(&dev), size_(size) {
+  VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  ci.size = size;
+  ci.usage = usage;
+  ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  check(dev.fn->vkCreateBuffer(dev.device, &ci, dev.allocator, &buffer_), name);
+  VkMemoryRequirements req;
+  dev.fn->vkGetBufferMemoryRequirements(dev.device, buffer_, &req);
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = findMemoryType(dev, req.memoryTypeBits, kind);
+  VkResult r = dev.fn->vkAllocateMemory(dev.device, &ai, dev.allocator, &memory_);
+  if (r != VK_SUCCESS) {
+    reset();
+    throw VulkanError(std::string("allocating ") + std::to_string(req.size >> 20) + " MiB for " + name +
+                          " failed: " + resultName(r),
+                      r);
+  }
+  check(dev.fn->vkBindBufferMemory(dev.device, buffer_, memory_, 0), name);
+  if (kind == MemoryKind::HostVisible) check(dev.fn->vkMapMemory(dev.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), name);
+}
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+  if (this != &o) {
+    reset();
+    dev_ = o.dev_;
+    buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
+    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+    size_ = std::exchange(o.size_, 0);
+    mapped_ = std::exchange(o.mapped_, nullptr);
+  }
+  return *this;
+}
+
+void Buffer::reset() {
+  if (!dev_) return;
+  if (buffer_) dev_->fn->vkDestroyBuffer(dev_->device, buffer_, dev_->allocator);
+  if (memory_) dev_->fn->vkFreeMemory(dev_->device, memory_, dev_->allocator);
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+  mapped_ = nullptr;
+  size_ = 0;
+}
+
+Image::Image(const DeviceRef& dev, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+             VkImageAspectFlags aspect, const char* name)
+    : dev_(&dev), width_(width), height_(height) {
+  VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  ci.imageType = VK_IMAGE_TYPE_2D;
+  ci.format = format;
+  ci.extent = {width, height, 1};
+  ci.mipLevels = 1;
+  ci.arrayLayers = 1;
+  ci.samples = VK_SAMPLE_COUNT_1_BIT;
+  ci.tiling = VK_IMAGE_TILING_OPTIMAL;
+  ci.usage = usage;
+  ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  check(dev.fn->vkCreateImage(dev.device, &ci, dev.allocator, &image_), name);
+  VkMemoryRequirements req;
+  dev.fn->vkGetImageMemoryRequirements(dev.device, image_, &req);
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = findMemoryType(dev, req.memoryTypeBits, MemoryKind::DeviceLocal);
+  VkResult r = dev.fn->vkAllocateMemory(dev.device, &ai, dev.allocator, &memory_);
+  if (r != VK_SUCCESS) {
+    reset();
+    throw VulkanError(std::string("allocating image memory for ") + name + " failed: " + resultName(r), r);
+  }
+  check(dev.fn->vkBindImageMemory(dev.device, image_, memory_, 0), name);
+  VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  vi.image = image_;
+  vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  vi.format = format;
+  vi.subresourceRange = {aspect, 0, 1, 0, 1};
+  check(dev.fn->vkCreateImageView(dev.device, &vi, dev.allocator, &view_), name);
+}
+
+Image& Image::operator=(Image&& o) noexcept {
+  if (this != &o) {
+    reset();
+    dev_ = o.dev_;
+    image_ = std::exchange(o.image_, VK_NULL_HANDLE);
+    view_ = std::exchange(o.view_, VK_NULL_HANDLE);
+    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+    width_ = o.width_;
+    height_ = o.height_;
+  }
+  return *this;
+}
+
+void Image::reset() {
+  if (!dev_) return;
+  if (view_) dev_->fn->vkDestroyImageView(dev_->device, view_, dev_->allocator);
+  if (image_) dev_->fn->vkDestroyImage(dev_->device, image_, dev_->allocator);
+  if (memory_) dev_->fn->vkFreeMemory(dev_->device, memory_, dev_->allocator);
+  view_ = VK_NULL_HANDLE;
+  image_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+}
+
+VkBufferMemoryBarrier2 bufferBarrier(VkBuffer buffer, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                                     VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+  VkBufferMemoryBarrier2 b{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
+  b.srcStageMask = srcStage;
+  b.srcAccessMask = srcAccess;
+  b.dstStageMask = dstStage;
+  b.dstAccessMask = dstAccess;
+  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.buffer = buffer;
+  b.offset = 0;
+  b.size = VK_WHOLE_SIZE;
+  return b;
+}
+
+void cmdBarriers(const DeviceRef& dev, VkCommandBuffer cmd, const VkBufferMemoryBarrier2* buffers, uint32_t bufferCount,
+                 const VkImageMemoryBarrier2* images, uint32_t imageCount) {
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.bufferMemoryBarrierCount = bufferCount;
+  dep.pBufferMemoryBarriers = buffers;
+  dep.imageMemoryBarrierCount = imageCount;
+  dep.pImageMemoryBarriers = images;
+  dev.fn->vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+}  // namespace lightshafts::gpu

@@ -1,0 +1,34 @@
+// Shader modules and pipelines built from embedded SPIR-V, with specialization constants.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "gpu/device.h"
+
+namespace lightshafts::gpu {
+
+struct SpecConstant {
+  uint32_t id;
+  uint32_t value;  // bool and uint constants are both 32-bit
+};
+
+OwnedShaderModule createShaderModule(const DeviceRef& dev, std::span<const uint32_t> spirv);
+
+OwnedPipeline createComputePipeline(const DeviceRef& dev, VkPipelineCache cache, VkPipelineLayout layout,
+                                    std::span<const uint32_t> spirv, const std::vector<SpecConstant>& spec);
+
+struct GraphicsPipelineDesc {
+  std::span<const uint32_t> vertexSpirv;
+  std::span<const uint32_t> fragmentSpirv;
+  std::vector<SpecConstant> fragmentSpec;
+  VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+  bool additive = true;  // ONE + ONE on colour, alpha untouched
+};
+
+// No vertex input (vertex pulling), no depth, dynamic viewport/scissor, dynamic rendering.
+OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache, VkPipelineLayout layout,
+                                     const GraphicsPipelineDesc& desc);
+
+}  // namespace lightshafts::gpu

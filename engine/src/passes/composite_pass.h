@@ -1,0 +1,28 @@
+// Composite pass (graphics, full-screen triangle): ambient in-scatter along each view ray and the
+// surface term (Snell's window, total internal reflection), added onto the shafts. Specialised
+// away when the scene has neither ambient light nor sky (model only what the scene requires).
+#pragma once
+
+#include "passes/pass.h"
+
+namespace lightshafts::passes {
+
+struct CompositeVariant {
+  bool surfaceTerm = true;
+  bool ambient = true;
+  bool operator==(const CompositeVariant&) const = default;
+};
+
+class CompositePass {
+ public:
+  CompositePass(const PassContext& ctx, VkFormat colorFormat, const CompositeVariant& variant);
+  void record(VkCommandBuffer cmd, const FrameBuffers& fb) const;
+  const CompositeVariant& variant() const { return variant_; }
+
+ private:
+  PassContext ctx_;
+  CompositeVariant variant_;
+  gpu::OwnedPipeline pipeline_;
+};
+
+}  // namespace lightshafts::passes

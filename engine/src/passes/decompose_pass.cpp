@@ -1,0 +1,43 @@
+#include "passes/decompose_pass.h"
+
+#include <lightshafts_spv/decompose_comp.h>
+#include <lightshafts_spv/scan_comp.h>
+
+#include "interface.h"
+
+namespace lightshafts::passes {
+
+DecomposePass::DecomposePass(const PassContext& ctx)
+    : ctx_(ctx),
+      count_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kDecomposeCompSpv, {{gpu::kSpecEmit, 0}})),
+      scan_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kScanCompSpv, {})),
+      emit_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kDecomposeCompSpv, {{gpu::kSpecEmit, 1}})) {}
+
+void DecomposePass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
+  const auto& fn = *ctx_.dev->fn;
+  const uint32_t groups = (fb.volumes + gpu::kDecomposeGroupSize - 1) / gpu::kDecomposeGroupSize;
+  constexpr auto kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+  constexpr auto kRW = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+
+  bindCompute(ctx_, cmd, count_.get(), fb.set);
+  fn.vkCmdDispatch(cmd, groups, 1, 1);
+  VkBufferMemoryBarrier2 toScan = gpu::bufferBarrier(fb.counts, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kCompute, kRW);
+  gpu::cmdBarriers(*ctx_.dev, cmd, &toScan, 1);
+
+  bindCompute(ctx_, cmd, scan_.get(), fb.set);
+  fn.vkCmdDispatch(cmd, 1, 1, 1);
+  VkBufferMemoryBarrier2 toEmit[2] = {
+      gpu::bufferBarrier(fb.counts, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kCompute, VK_ACCESS_2_SHADER_STORAGE_READ_BIT),
+      gpu::bufferBarrier(fb.counters, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                         VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_2_HOST_BIT,
+                         VK_ACCESS_2_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_2_HOST_READ_BIT)};
+  gpu::cmdBarriers(*ctx_.dev, cmd, toEmit, 2);
+
+  bindCompute(ctx_, cmd, emit_.get(), fb.set);
+  fn.vkCmdDispatch(cmd, groups, 1, 1);
+  VkBufferMemoryBarrier2 toDraw = gpu::bufferBarrier(fb.vertices, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                                     VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+  gpu::cmdBarriers(*ctx_.dev, cmd, &toDraw, 1);
+}
+
+}  // namespace lightshafts::passes

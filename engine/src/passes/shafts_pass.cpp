@@ -1,0 +1,27 @@
+#include "passes/shafts_pass.h"
+
+#include <lightshafts_spv/shafts_frag.h>
+#include <lightshafts_spv/shafts_vert.h>
+
+#include "interface.h"
+
+namespace lightshafts::passes {
+
+ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const ShaftsVariant& variant)
+    : ctx_(ctx), variant_(variant) {
+  gpu::GraphicsPipelineDesc d;
+  d.vertexSpirv = kShaftsVertSpv;
+  d.fragmentSpirv = kShaftsFragSpv;
+  d.fragmentSpec = {{gpu::kSpecQuadrature, variant.quadrature},
+                    {gpu::kSpecPhase, variant.phase},
+                    {gpu::kSpecTrivial, variant.trivial ? 1u : 0u}};
+  d.colorFormat = colorFormat;
+  pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);
+}
+
+void ShaftsPass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
+  bindGraphics(ctx_, cmd, pipeline_.get(), fb.set);
+  ctx_.dev->fn->vkCmdDrawIndirect(cmd, fb.counters, 0, 1, sizeof(VkDrawIndirectCommand));
+}
+
+}  // namespace lightshafts::passes

@@ -1,0 +1,29 @@
+// Shafts pass (graphics): rasterises the sub-volume triangles with additive blending and integrates
+// the in-scattered sunlight per fragment (shaders/shafts.vert, shafts.frag). Draws indirectly
+// from the counters buffer. Recorded inside the renderer's dynamic-rendering scope.
+#pragma once
+
+#include "passes/pass.h"
+
+namespace lightshafts::passes {
+
+struct ShaftsVariant {
+  uint32_t quadrature = 0;  // 0 closed form, 2 or 4 Gauss points
+  uint32_t phase = 1;       // 0 isotropic, 1 Henyey-Greenstein
+  bool trivial = false;     // bench: constant-colour fragment shader
+  bool operator==(const ShaftsVariant&) const = default;
+};
+
+class ShaftsPass {
+ public:
+  ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const ShaftsVariant& variant);
+  void record(VkCommandBuffer cmd, const FrameBuffers& fb) const;
+  const ShaftsVariant& variant() const { return variant_; }
+
+ private:
+  PassContext ctx_;
+  ShaftsVariant variant_;
+  gpu::OwnedPipeline pipeline_;
+};
+
+}  // namespace lightshafts::passes

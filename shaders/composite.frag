@@ -1,0 +1,72 @@
+#version 460
+// Composite pass: ambient in-scatter along the whole view ray and the surface term (sky through
+// Snell's window, total internal reflection outside it), added to the shafts (docs/conventions.md).
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(constant_id = kSpecHasSky) const bool kHasSurfaceTerm = true;
+layout(constant_id = kSpecHasAmbient) const bool kHasAmbient = true;
+
+layout(location = 0) out vec4 outColor;
+
+float surfaceGap(vec3 e, vec3 v, float l) {  // > 0 above the surface
+  vec3 p = e + l * v;
+  return p.z - waveHeight(p.xy);
+}
+
+// Distance to the first crossing of the height field along the ray, or -1 within maxL.
+float surfaceHit(vec3 e, vec3 v, float maxL) {
+  float amp = frame.sky.w;
+  float lo = 0.0, hi = maxL;
+  if (v.z > 0.0) {
+    lo = max(0.0, (-amp - e.z) / v.z);
+    hi = min(maxL, (amp - e.z) / v.z + 1e-4);
+  } else {
+    if (e.z < -amp || amp == 0.0) return -1.0;
+    if (v.z < 0.0) hi = min(maxL, (-amp - e.z) / v.z);
+  }
+  if (lo > hi) return -1.0;
+  const int kSteps = 96;
+  float prev = lo;
+  if (surfaceGap(e, v, lo) >= 0.0) return lo;
+  for (int i = 1; i <= kSteps; ++i) {
+    float l = mix(lo, hi, float(i) / float(kSteps));
+    if (surfaceGap(e, v, l) >= 0.0) {
+      float a = prev, b = l;
+      for (int k = 0; k < 24; ++k) {
+        float m = 0.5 * (a + b);
+        if (surfaceGap(e, v, m) >= 0.0) b = m; else a = m;
+      }
+      return 0.5 * (a + b);
+    }
+    prev = l;
+  }
+  return -1.0;
+}
+
+void main() {
+  vec3 d = pixelRay(gl_FragCoord.xy);
+  vec3 v = normalize(d);
+  vec3 e = frame.eye.xyz;
+  float maxL = frame.up.w;
+  vec3 c = frame.extinction.rgb, b = frame.scattering.rgb;
+  float hit = kHasSurfaceTerm ? surfaceHit(e, v, maxL) : -1.0;
+  float L = hit >= 0.0 ? hit : maxL;
+  vec3 radiance = vec3(0.0);
+  if (kHasAmbient) {
+    for (int k = 0; k < 3; ++k) radiance[k] = b[k] * frame.ambient[k] * L * phi0(c[k] * L);
+  }
+  if (kHasSurfaceTerm && hit >= 0.0) {
+    vec3 q = e + hit * v;
+    vec3 n = waveNormal(q.xy);
+    float cosI = abs(dot(v, n));
+    float ior = frame.sunIrradiance.w;
+    float sinT2 = ior * ior * (1.0 - cosI * cosI);
+    float T = 0.0;
+    if (sinT2 < 1.0) T = fresnelTransmittance(cosI, sqrt(1.0 - sinT2), ior, 1.0);
+    vec3 deep = b * frame.ambient.rgb / c;
+    vec3 iq = T * ior * ior * frame.sky.rgb + (1.0 - T) * deep;
+    radiance += iq * exp(-c * L);
+  }
+  outColor = vec4(radiance, 0.0);
+}

@@ -1,0 +1,88 @@
+// Shared GLSL: the frame block, the surface model and the optics (docs/conventions.md).
+#ifndef LIGHTSHAFTS_COMMON_GLSL
+#define LIGHTSHAFTS_COMMON_GLSL
+
+#include "interface.h"
+
+layout(std140, set = 0, binding = kBindingFrame) uniform FrameBlock { FrameUniforms frame; };
+
+const float kPi = 3.14159265358979;
+
+// ---- surface ----------------------------------------------------------------------------------
+float waveHeight(vec2 p) {
+  float h = 0.0;
+  for (uint i = 0u; i < frame.counts.y; ++i) {
+    vec4 w = frame.waves[i];
+    h += w.x * cos(w.y * (p.x * cos(w.z) + p.y * sin(w.z)) - w.w);
+  }
+  return h;
+}
+
+vec2 waveGradient(vec2 p) {
+  vec2 g = vec2(0.0);
+  for (uint i = 0u; i < frame.counts.y; ++i) {
+    vec4 w = frame.waves[i];
+    vec2 d = vec2(cos(w.z), sin(w.z));
+    g += (-w.x * w.y * sin(w.y * dot(p, d) - w.w)) * d;
+  }
+  return g;
+}
+
+vec3 waveNormal(vec2 p) {
+  vec2 g = waveGradient(p);
+  return normalize(vec3(-g, 1.0));
+}
+
+// ---- optics -------------------------------------------------------------------------------------
+float fresnelTransmittance(float cosI, float cosT, float n1, float n2) {
+  float rsD = n1 * cosI + n2 * cosT, rpD = n1 * cosT + n2 * cosI;
+  if (rsD <= 0.0 || rpD <= 0.0) return 0.0;
+  float rs = (n1 * cosI - n2 * cosT) / rsD, rp = (n1 * cosT - n2 * cosI) / rpD;
+  return max(0.0, 1.0 - 0.5 * (rs * rs + rp * rp));
+}
+
+// Phase function p(cos theta), normalised over the sphere.
+float phaseFunction(float cosTheta, uint model, float g) {
+  if (model == 0u) return 1.0 / (4.0 * kPi);
+  float d = 1.0 + g * g - 2.0 * g * cosTheta;
+  return (1.0 - g * g) / (4.0 * kPi * d * sqrt(d));
+}
+
+// phi(x) = (1 - e^-x)/x for x >= 0, with its series near 0.
+float phi0(float x) {
+  if (x < 1e-3) return 1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0));
+  return (1.0 - exp(-x)) / x;
+}
+// psi(x) = integral_0^1 u e^{-x u} du = (1 - (1 + x) e^-x) / x^2 for x >= 0.
+float psi1(float x) {
+  if (x < 1e-2) return 0.5 - x * (1.0 / 3.0 - x * (1.0 / 8.0 - x / 30.0));
+  return (1.0 - (1.0 + x) * exp(-x)) / (x * x);
+}
+
+// integral_0^1 (g0 (1-u) + g1 u) e^{-(a0 + (a1-a0) u)} du, per channel, for g >= 0, a >= 0.
+// The smaller exponent is factored out so nothing overflows; the weight is folded into the
+// exponent (exp(log g - a)) so that g e^{-a} does not underflow in one factor alone.
+vec3 linearExpIntegral(vec3 g0, vec3 g1, vec3 a0, vec3 a1) {
+  vec3 result;
+  for (int c = 0; c < 3; ++c) {
+    float ga = g0[c], gb = g1[c], aa = a0[c], ab = a1[c];
+    if (ab < aa) {  // reverse the segment: the integral is symmetric under u -> 1 - u
+      float t = ga; ga = gb; gb = t;
+      t = aa; aa = ab; ab = t;
+    }
+    float x = ab - aa;
+    float p1 = psi1(x), p0 = phi0(x) - p1;
+    float w = ga * p0 + gb * p1;
+    result[c] = w > 0.0 ? exp(log(w) - aa) : 0.0;
+  }
+  return result;
+}
+
+// View ray direction through a pixel position (gl_FragCoord.xy), with f.d = 1 (unnormalised).
+vec3 pixelRay(vec2 fragCoord) {
+  float qx = (2.0 * fragCoord.x * frame.viewport.z - 1.0) * frame.eye.w;
+  float qy = (1.0 - 2.0 * fragCoord.y * frame.viewport.w) * frame.right.w;
+  return frame.forward.xyz + qx * frame.right.xyz + qy * frame.up.xyz;
+}
+
+#endif

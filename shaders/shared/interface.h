@@ -1,0 +1,115 @@
+// lightshafts: the one header of structs, bindings and constants shared by GLSL and C++.
+// Included by every shader and by engine/src (C++ sees it through namespace lightshafts::gpu).
+// Layouts: std140 for the uniform block, std430 for storage buffers; only vec4/uvec4/scalars are
+// used so that C++ (glm) and GLSL agree without padding rules. static_asserts sit at the end.
+#ifndef LIGHTSHAFTS_INTERFACE_H
+#define LIGHTSHAFTS_INTERFACE_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace lightshafts::gpu {
+using vec2 = glm::vec2;
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+using uint = uint32_t;
+#define LS_CONST constexpr
+#else
+#define LS_CONST const
+#endif
+
+// ---- model constants (docs/conventions.md) ---------------------------------------------------
+// Near plane of the decomposition [m]: volumes are clipped at this view depth. A ray loses at most
+// this much path inside a volume that straddles the plane without containing the eye.
+LS_CONST float kNearPlane = 1.0e-3;
+// The sun's-disc regulariser of caustic foci: the perpendicular cross-section ratio D = |J| |n.t|
+// is replaced by (D^4 + eps^4)^(1/4), eps = min(pi (s alpha_w)^2 / A0, kFocusEpsMax). The cap keeps
+// the regulariser from removing flux far from foci when the sun's blur exceeds a grid cell (a
+// per-volume model cannot spread light into its neighbours); it bounds the peak concentration.
+LS_CONST float kFocusEpsMax = 1.0 / 64.0;
+// Light paths are cut where exp(-c_min s) < exp(-kAttenuationCutoff) (1e-6).
+LS_CONST float kAttenuationCutoff = 13.815510557964274;
+LS_CONST uint kMaxWaves = 64;
+
+// ---- workgroup sizes ----------------------------------------------------------------------------
+// Macros, not constants: a constant in local_size_x makes SPIR-V use LocalSizeId, which needs the
+// maintenance4 feature that a host device may not have enabled.
+#define LS_SURFACE_GROUP_SIZE 64
+#define LS_DECOMPOSE_GROUP_SIZE 64
+#define LS_SCAN_GROUP_SIZE 1024
+LS_CONST uint kSurfaceGroupSize = LS_SURFACE_GROUP_SIZE;
+LS_CONST uint kDecomposeGroupSize = LS_DECOMPOSE_GROUP_SIZE;
+LS_CONST uint kScanGroupSize = LS_SCAN_GROUP_SIZE;
+
+// ---- bindings (set 0) -----------------------------------------------------------------------------
+LS_CONST uint kBindingFrame = 0;     // uniform FrameUniforms
+LS_CONST uint kBindingSurface = 1;   // SurfaceVertexGpu[N*N]
+LS_CONST uint kBindingCounts = 2;    // uint[volumes + 1]: per-volume triangle counts, then offsets
+LS_CONST uint kBindingVertices = 3;  // ShaftVertexGpu[capacity * 3]
+LS_CONST uint kBindingCounters = 4;  // CountersGpu (indirect draw arguments first)
+LS_CONST uint kBindingDepth = 5;     // sampler2D of the host's depth (optional)
+
+// ShaftVertexGpu.flags
+LS_CONST uint kFlagEyeEntry = 1u;  // the segment starts at the eye (the eye is inside the volume)
+
+// Specialization constant ids.
+LS_CONST uint kSpecEmit = 0;        // decompose: false = count pass, true = emit pass
+LS_CONST uint kSpecQuadrature = 1;  // shafts.frag: 0 closed form, 2 / 4 Gauss-Legendre points
+LS_CONST uint kSpecPhase = 2;       // 0 isotropic, 1 Henyey-Greenstein
+LS_CONST uint kSpecHasSky = 3;      // composite: surface term present
+LS_CONST uint kSpecHasAmbient = 4;  // composite: ambient term present
+LS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
+LS_CONST uint kSpecTrivial = 6;     // shafts.frag: trivial shader (bench limit mode)
+
+struct FrameUniforms {
+  vec4 eye;          // xyz eye [m]; w = tan(fov_y / 2) * aspect (tanX)
+  vec4 right;        // xyz r; w = tan(fov_y / 2) (tanY)
+  vec4 up;           // xyz u; w = max render distance [m]
+  vec4 forward;      // xyz f; w = near plane [m]
+  vec4 toSun;        // xyz unit vector to the sun; w = sun angular radius in water [rad]
+  vec4 sunIrradiance;// rgb E_sun [W/m^2]; w = water ior
+  vec4 extinction;   // rgb c [1/m]; w = min over channels
+  vec4 scattering;   // rgb b [1/m]; w = HG g
+  vec4 ambient;      // rgb A (radiance); w = unused
+  vec4 sky;          // rgb sky radiance; w = unused
+  vec4 viewport;     // width, height, 1/width, 1/height [pixels]
+  vec4 surface;      // size [m], center x, center y, grid step [m]
+  uvec4 counts;      // N (vertices per side), wave count, volume count, triangle capacity
+  uvec4 options;     // uniform segments per volume, split foci (0/1), unused, unused
+  vec4 waves[kMaxWaves];  // amplitude [m], k [rad/m], direction [rad], phase incl. omega t [rad]
+};
+
+struct SurfaceVertexGpu {
+  vec4 position;    // xyz S; w = flux f/E_sun = T max(0, cos i)
+  vec4 refracted;   // xyz unit refraction vector t; w = Fresnel T
+  vec4 normal;      // xyz unit normal; w = max(0, cos i)
+};
+
+struct ShaftVertexGpu {
+  vec4 entry;  // (C mu, mu): C = (w1, w2, s) at the entry point, mu = 1 / lambda (ray parameter)
+  vec4 exit;   // same at the exit point; noperspective interpolation of both is exact
+  vec2 ndc;    // clip-space xy (w = 1)
+  uint volume; // illumination volume id
+  uint flags;  // kFlag*
+};
+
+struct CountersGpu {
+  uint vertexCount;    // VkDrawIndirectCommand, written by the scan pass
+  uint instanceCount;
+  uint firstVertex;
+  uint firstInstance;
+  uint trianglesNeeded;  // total before clamping to capacity (> capacity: overflow)
+  uint volumesKept;      // volumes that emitted at least one triangle
+  uint pad0;
+  uint pad1;
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(FrameUniforms) == 16 * 14 + 16 * kMaxWaves);
+static_assert(sizeof(SurfaceVertexGpu) == 48);
+static_assert(sizeof(ShaftVertexGpu) == 48);
+static_assert(sizeof(CountersGpu) == 32);
+}  // namespace lightshafts::gpu
+#endif
+
+#endif  // LIGHTSHAFTS_INTERFACE_H

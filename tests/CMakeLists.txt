@@ -1,0 +1,45 @@
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+# Test support: independent closed forms and image helpers (never the renderer's own maths).
+file(GLOB support_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(lightshafts_test_support STATIC ${support_sources})
+target_include_directories(lightshafts_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(lightshafts_test_support PUBLIC lightshafts::engine GTest::gtest PRIVATE lightshafts_warnings)
+
+set(test_env
+  "LIGHTSHAFTS_VALIDATION=1"
+  "LIGHTSHAFTS_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data"
+  "LIGHTSHAFTS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  "LP_NUM_THREADS=2")
+# gtest_discover_tests forwards PROPERTIES through one more list expansion: escape the separators.
+string(REPLACE ";" "\\;" test_env "${test_env}")
+
+# Unit tests: no Vulkan device needed.
+file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(lightshafts_unit_tests ${unit_sources})
+target_link_libraries(lightshafts_unit_tests PRIVATE lightshafts_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json lightshafts_warnings)
+gtest_discover_tests(lightshafts_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}")
+
+# GPU tests: run the renderer on the Vulkan device (lavapipe in CI) with validation on.
+file(GLOB gpu_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/*.cpp)
+if(gpu_sources)
+  add_executable(lightshafts_gpu_tests ${gpu_sources})
+  target_link_libraries(lightshafts_gpu_tests PRIVATE lightshafts_test_support GTest::gtest_main
+    nlohmann_json::nlohmann_json lightshafts_warnings)
+  gtest_discover_tests(lightshafts_gpu_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
+endif()
+
+# CLI tests drive the built tools as a user would.
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
+  add_executable(lightshafts_cli_tests ${cli_sources})
+  target_link_libraries(lightshafts_cli_tests PRIVATE lightshafts_test_support GTest::gtest_main lightshafts_warnings)
+  add_dependencies(lightshafts_cli_tests lightshafts-render)
+  if(TARGET lightshafts-compare)
+    add_dependencies(lightshafts_cli_tests lightshafts-compare)
+  endif()
+  gtest_discover_tests(lightshafts_cli_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
+endif()

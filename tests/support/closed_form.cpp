@@ -1,0 +1,234 @@
+// Independent flat-water closed form (see closed_form.h). Nothing here calls the engine's maths.
+#include "closed_form.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace lightshafts::testing {
+namespace {
+
+// ln(1e6): light beyond this optical depth along the sun path is dropped (conventions.md,
+// "Truncation": s_max = kAttenuationCutoff / c_min).
+constexpr double kAttenuationCutoff = 13.815510557964274;
+// Below this |x|, phi uses its Taylor series; the next omitted term is x^4/120 < 1e-22.
+constexpr double kPhiSeriesLimit = 1e-5;
+
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+Vec3 normalized(const Vec3& a, const char* what) {
+  const double len = std::sqrt(dot(a, a));
+  if (!(len > 0.0) || !std::isfinite(len)) {
+    throw std::invalid_argument(std::string("flatWaterPixel: degenerate camera (") + what + ")");
+  }
+  return {a[0] / len, a[1] / len, a[2] / len};
+}
+
+double radians(double deg) { return deg * std::numbers::pi / 180.0; }
+
+// Unpolarised Fresnel transmittance from medium n1 into n2, given both cosines (>= 0).
+double fresnelT(double n1, double n2, double cosI, double cosT) {
+  const double sDen = n1 * cosI + n2 * cosT;
+  const double pDen = n1 * cosT + n2 * cosI;
+  if (sDen <= 0.0 || pDen <= 0.0) return 0.0;  // both grazing: nothing passes
+  const double rs = (n1 * cosI - n2 * cosT) / sDen;
+  const double rp = (n1 * cosT - n2 * cosI) / pDen;
+  return std::clamp(1.0 - 0.5 * (rs * rs + rp * rp), 0.0, 1.0);
+}
+
+// Henyey-Greenstein or isotropic phase function, normalised over the sphere.
+double phase(const Water& water, double cosTheta) {
+  if (water.phase == PhaseModel::Isotropic) return 1.0 / (4.0 * std::numbers::pi);
+  const double g = water.g;
+  const double denom = 1.0 + g * g - 2.0 * g * cosTheta;
+  return (1.0 - g * g) / (4.0 * std::numbers::pi * denom * std::sqrt(denom));
+}
+
+// View direction through the centre of pixel (i, j), conventions.md "Camera".
+Vec3 viewDirection(const Camera& cam, uint32_t i, uint32_t j) {
+  const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1],
+                             cam.lookAt[2] - cam.position[2]},
+                            "look_at == position");
+  const Vec3 r = normalized(cross(f, cam.up), "up parallel to the view direction");
+  const Vec3 u = cross(r, f);
+  const double w = cam.width;
+  const double h = cam.height;
+  const double tanHalf = std::tan(radians(cam.fovYDeg) * 0.5);
+  const double sx = (2.0 * (i + 0.5) / w - 1.0) * tanHalf * w / h;
+  const double sy = (1.0 - 2.0 * (j + 0.5) / h) * tanHalf;
+  return normalized({f[0] + sx * r[0] + sy * u[0], f[1] + sx * r[1] + sy * u[1],
+                     f[2] + sx * r[2] + sy * u[2]},
+                    "pixel ray");
+}
+
+// Clips [lo, hi] to { l : alpha + beta l <= gamma }. Leaves lo > hi when empty.
+void clipLinear(double alpha, double beta, double gamma, double& lo, double& hi) {
+  if (beta > 0.0) {
+    hi = std::min(hi, (gamma - alpha) / beta);
+  } else if (beta < 0.0) {
+    lo = std::max(lo, (gamma - alpha) / beta);
+  } else if (alpha > gamma) {
+    lo = 1.0;
+    hi = 0.0;
+  }
+}
+
+void checkScene(const Scene& scene) {
+  if (!scene.surface.waves.empty()) {
+    throw std::invalid_argument("flatWaterPixel: the closed form needs flat water (no waves)");
+  }
+  if (!(scene.camera.position[2] < 0.0)) {
+    throw std::invalid_argument("flatWaterPixel: the eye must be under water (position z < 0)");
+  }
+  if (scene.camera.width == 0 || scene.camera.height == 0) {
+    throw std::invalid_argument("flatWaterPixel: empty image");
+  }
+}
+
+ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
+  const Camera& cam = scene.camera;
+  const Water& water = scene.water;
+  const double nw = water.ior;
+  const Vec3 e = cam.position;
+  const double de = -e[2];
+  const Vec3 v = viewDirection(cam, i, j);
+  const double maxDist = scene.render.maxDistance;
+
+  ClosedFormTerms out;
+
+  // Ray end.
+  bool reachesSurface = false;
+  double len = maxDist;
+  if (v[2] > 0.0) {
+    const double lSurf = de / v[2];
+    reachesSurface = lSurf <= maxDist;
+    len = std::min(lSurf, maxDist);
+  }
+  out.rayLength = len;
+
+  Rgb c{};
+  for (int k = 0; k < 3; ++k) c[k] = water.absorption[k] + water.scattering[k];
+
+  // Ambient: b A (1 - e^{-cL}) / c = b A L phi(cL).
+  for (int k = 0; k < 3; ++k) {
+    out.ambient[k] = water.scattering[k] * water.ambient[k] * len * phi(c[k] * len);
+  }
+
+  // Surface: Snell's window at the flat surface, normal (0, 0, 1), cos theta = v_z.
+  if (reachesSurface) {
+    const double cosI = v[2];
+    const double sinI = std::sqrt(std::max(0.0, 1.0 - cosI * cosI));
+    const double sinT = nw * sinI;
+    double tWa = 0.0;  // total internal reflection outside the window
+    if (sinT <= 1.0) {
+      const double cosT = std::sqrt(std::max(0.0, 1.0 - sinT * sinT));
+      tWa = fresnelT(nw, 1.0, cosI, cosT);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const double b = water.scattering[k];
+      const double deep = b == 0.0 ? 0.0 : b * water.ambient[k] / c[k];
+      const double iq = tWa * nw * nw * scene.sky.radiance[k] + (1.0 - tWa) * deep;
+      out.surface[k] = iq * std::exp(-c[k] * len);
+    }
+  }
+
+  // Shafts. Sun direction; cos of the zenith as sin(90 deg - zenith) so that 90 deg gives exactly 0.
+  const double cosSun = std::sin(radians(90.0 - scene.sun.zenithDeg));
+  const double sinSun = std::cos(radians(90.0 - scene.sun.zenithDeg));
+  if (!(cosSun > 0.0)) return out;  // sun at or below the horizon: no light enters
+  const double az = radians(scene.sun.azimuthDeg);
+  const Vec3 omega{sinSun * std::cos(az), sinSun * std::sin(az), cosSun};
+  const double eta = 1.0 / nw;
+  const double sinT = eta * sinSun;
+  const double cosT = std::sqrt(std::max(0.0, 1.0 - sinT * sinT));
+  const Vec3 t{-eta * omega[0], -eta * omega[1], -cosT};  // refracted sun, travelling down
+  const double trans = fresnelT(1.0, nw, cosSun, cosT);
+
+  // Lit interval: the back-projection p(l) = x(l) - l_s(l) t onto z = 0 must lie in the patch.
+  // With l_s(l) = (d_e - l v_z) / cos_t, p(l) = p0 + l q is affine in l.
+  double lo = 0.0;
+  double hi = len;
+  const double half = 0.5 * scene.surface.size;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double p0 = e[axis] - de * t[axis] / cosT;
+    const double q = v[axis] + v[2] * t[axis] / cosT;
+    const double centre = scene.surface.center[axis];
+    clipLinear(p0, q, centre + half, lo, hi);    // p <= centre + size/2
+    clipLinear(-p0, -q, half - centre, lo, hi);  // p >= centre - size/2
+  }
+  // Attenuation cut-off on the sun path: l_s(l) = (d_e - l v_z) / cos_t <= s_cut.
+  const double cMin = std::min({c[0], c[1], c[2]});
+  if (cMin > 0.0) {
+    const double sCut = kAttenuationCutoff / cMin;
+    clipLinear(de, -v[2], sCut * cosT, lo, hi);
+  }
+  if (!(hi > lo)) return out;
+  out.litBegin = lo;
+  out.litEnd = hi;
+
+  // a(l) = c (l_s(l) + l); a(l1) - a(l0) = c (l1 - l0) (1 - v_z / cos_t), formed directly.
+  const double span = hi - lo;
+  const double slope = 1.0 - v[2] / cosT;
+  const double cosScatter = -dot(t, v);
+  const double p = phase(water, cosScatter);
+  const double geometry = p * trans * cosSun / cosT;
+  for (int k = 0; k < 3; ++k) {
+    const double k0 = water.scattering[k] * scene.sun.irradiance[k] * geometry;
+    if (k0 == 0.0) continue;
+    const double a0 = c[k] * ((de - lo * v[2]) / cosT + lo);
+    const double a1 = c[k] * ((de - hi * v[2]) / cosT + hi);
+    const double delta = c[k] * span * slope;
+    // Factor out the smaller exponent so that phi only sees x >= 0 and nothing overflows.
+    const double integral =
+        delta >= 0.0 ? std::exp(-a0) * span * phi(delta) : std::exp(-a1) * span * phi(-delta);
+    out.shafts[k] = k0 * integral;
+  }
+  return out;
+}
+
+}  // namespace
+
+Rgb ClosedFormTerms::total() const {
+  return {shafts[0] + ambient[0] + surface[0], shafts[1] + ambient[1] + surface[1],
+          shafts[2] + ambient[2] + surface[2]};
+}
+
+double phi(double x) {
+  if (std::isnan(x)) return x;
+  if (std::abs(x) < kPhiSeriesLimit) {
+    // 1 - x/2 + x^2/6 - x^3/24, Horner form.
+    return 1.0 + x * (-0.5 + x * (1.0 / 6.0 + x * (-1.0 / 24.0)));
+  }
+  if (std::isinf(x)) return x > 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return -std::expm1(-x) / x;
+}
+
+ClosedFormTerms flatWaterPixel(const Scene& scene, uint32_t i, uint32_t j) {
+  checkScene(scene);
+  if (i >= scene.camera.width || j >= scene.camera.height) {
+    throw std::out_of_range("flatWaterPixel: pixel outside the image");
+  }
+  return pixel(scene, i, j);
+}
+
+ImageRgb flatWaterImage(const Scene& scene) {
+  checkScene(scene);
+  ImageRgb image(scene.camera.width, scene.camera.height);
+  for (uint32_t j = 0; j < image.height; ++j) {
+    for (uint32_t i = 0; i < image.width; ++i) {
+      const Rgb total = pixel(scene, i, j).total();
+      float* px = image.at(i, j);
+      for (int k = 0; k < 3; ++k) px[k] = static_cast<float>(total[k]);
+    }
+  }
+  return image;
+}
+
+}  // namespace lightshafts::testing

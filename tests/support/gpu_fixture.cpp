@@ -1,0 +1,36 @@
+#include "gpu_fixture.h"
+
+#include <cstdlib>
+
+namespace lightshafts::testing {
+
+HeadlessContext& sharedContext() {
+  static std::unique_ptr<HeadlessContext> ctx = [] {
+    ContextOptions o;
+    o.validation = true;  // tests always run with the Khronos validation layer
+    return HeadlessContext::create(o);
+  }();
+  return *ctx;
+}
+
+HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight) {
+  HeadlessContext& ctx = sharedContext();
+  auto renderer = Renderer::create(ctx.deviceInfo(framesInFlight));
+  if (!renderer) throw std::runtime_error(renderer.error().message);
+  Status s = renderer.value()->setScene(scene);
+  if (!s) throw std::runtime_error(s.error().message);
+  return ctx.render(*renderer.value(), scene.camera.width, scene.camera.height);
+}
+
+void GpuTest::SetUp() {
+  HeadlessContext& ctx = sharedContext();
+  ASSERT_TRUE(ctx.validationEnabled());
+  errorsAtStart_ = ctx.validationErrors();
+}
+
+void GpuTest::TearDown() {
+  HeadlessContext& ctx = sharedContext();
+  EXPECT_EQ(ctx.validationErrors(), errorsAtStart_) << "validation: " << ctx.lastValidationMessage();
+}
+
+}  // namespace lightshafts::testing

@@ -1,0 +1,30 @@
+// GPU test support: one headless context per test process (validation on), render helpers, and
+// a check that no validation message appeared during a test.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "lightshafts/context.h"
+#include "lightshafts/image.h"
+#include "lightshafts/scene.h"
+
+namespace lightshafts::testing {
+
+HeadlessContext& sharedContext();
+
+// Renders with a fresh renderer through the public API; fails the test on any error.
+HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight = 1);
+
+// Test fixture: records the validation count at SetUp and asserts it unchanged at TearDown.
+class GpuTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  void TearDown() override;
+
+ private:
+  uint32_t errorsAtStart_ = 0;
+};
+
+}  // namespace lightshafts::testing

@@ -1,0 +1,84 @@
+#include "common/cli.h"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace lightshafts::tools {
+
+void addSceneOptions(CLI::App& app, RenderOptions& opt) {
+  app.add_option("-s,--scene", opt.scenePath, "Scene file (JSON, docs/scene-format.md); default: the built-in scene");
+  app.add_option("--width", opt.width, "Image width in pixels (overrides camera.width)")->check(CLI::PositiveNumber);
+  app.add_option("--height", opt.height, "Image height in pixels (overrides camera.height)")->check(CLI::PositiveNumber);
+  app.add_option("--resolution", opt.resolution, "Surface grid vertices per side (overrides surface.resolution)");
+  app.add_option("--time", opt.time, "Surface time in seconds (overrides surface.time; waves move with omega^2 = g k)");
+  app.add_option("--method", opt.method, "proposed | reference | conventional (overrides render.method)");
+  app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
+  app.add_option("--segments", opt.segments, "Proposed method: uniform splits of each volume along its rays (>= 1)");
+  app.add_option("--slabs", opt.slabs, "Conventional method: slabs per illumination volume");
+  app.add_option("--threads", opt.threads, "Reference method: worker threads (0 = all cores)");
+  app.add_option("--tolerance", opt.tolerance, "Reference method: relative tolerance of the per-pixel quadrature")
+      ->check(CLI::Range(1e-9, 0.1));
+  app.add_option("--device", opt.device, "Vulkan device: name substring or index (also LIGHTSHAFTS_DEVICE)");
+  app.add_flag("--validation", opt.validation, "Enable the Khronos validation layer (also LIGHTSHAFTS_VALIDATION=1)");
+  app.add_option("--repeat", opt.repeat, "GPU methods: render N frames and report the last (the first pays for shader JIT)")
+      ->check(CLI::Range(1, 1000));
+  app.add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
+}
+
+Method parseMethod(const std::string& s) {
+  if (s == "proposed") return Method::Proposed;
+  if (s == "reference") return Method::Reference;
+  if (s == "conventional") return Method::Conventional;
+  throw SceneError("--method: unknown method \"" + s + "\" (expected proposed, reference or conventional)");
+}
+
+Quadrature parseQuadrature(const std::string& s) {
+  if (s == "closed_form") return Quadrature::ClosedForm;
+  if (s == "gauss2") return Quadrature::Gauss2;
+  if (s == "gauss4") return Quadrature::Gauss4;
+  throw SceneError("--quadrature: unknown quadrature \"" + s + "\" (expected closed_form, gauss2 or gauss4)");
+}
+
+std::optional<Scene> resolveScene(const RenderOptions& opt, const char* tool) {
+  try {
+    Scene s = opt.scenePath.empty() ? defaultScene() : loadScene(opt.scenePath);
+    if (opt.width) s.camera.width = *opt.width;
+    if (opt.height) s.camera.height = *opt.height;
+    if (opt.resolution) s.surface.resolution = *opt.resolution;
+    if (opt.time) s.surface.time = *opt.time;
+    if (opt.segments) s.render.segments = *opt.segments;
+    if (opt.slabs) s.render.slabs = *opt.slabs;
+    if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
+    if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
+    validateScene(s);
+    return s;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return std::nullopt;
+  }
+}
+
+int exitForParseError(const CLI::App& app, const CLI::ParseError& e) {
+  if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+  std::fprintf(stderr, "%s: %s (see --help)\n", app.get_name().empty() ? "lightshafts" : app.get_name().c_str(), e.what());
+  return 2;
+}
+
+bool checkOutputPath(const std::string& path, const char* extension, const char* flag) {
+  if (path.empty()) return true;
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  if (p.extension() != extension) {
+    std::fprintf(stderr, "%s: output \"%s\" must end in %s\n", flag, path.c_str(), extension);
+    return false;
+  }
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    std::fprintf(stderr, "%s: directory \"%s\" does not exist\n", flag, dir.string().c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace lightshafts::tools

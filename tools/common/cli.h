@@ -1,0 +1,40 @@
+// Command-line pieces shared by the tools: scene selection and overrides, error reporting.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <optional>
+#include <string>
+
+#include "lightshafts/scene.h"
+
+namespace lightshafts::tools {
+
+struct RenderOptions {
+  std::string scenePath;          // empty: the built-in default scene
+  std::optional<uint32_t> width, height, resolution, segments;
+  std::optional<double> time;
+  std::string method;             // proposed | reference | conventional (overrides render.method)
+  std::string quadrature;         // closed_form | gauss2 | gauss4
+  std::optional<uint32_t> slabs;
+  unsigned threads = 0;           // reference: worker threads (0 = all cores)
+  double tolerance = 1e-4;        // reference: relative tolerance per pixel
+  std::string device;             // Vulkan device name substring or index
+  bool validation = false;
+  bool quiet = false;
+  uint32_t repeat = 1;           // GPU: render this many frames, report the last (warm) one
+};
+
+void addSceneOptions(CLI::App& app, RenderOptions& opt);
+// Loads the scene (or the default), applies the overrides and validates. On failure prints one
+// line "<tool>: <key>: <reason>" to stderr and returns nullopt (the caller exits with 2).
+std::optional<Scene> resolveScene(const RenderOptions& opt, const char* tool = "lightshafts-render");
+// --help/--version exit 0; everything else prints one line and returns 2.
+int exitForParseError(const CLI::App& app, const CLI::ParseError& e);
+// Empty path: ok. Otherwise the extension must match and the directory must exist.
+bool checkOutputPath(const std::string& path, const char* extension, const char* flag);
+
+Method parseMethod(const std::string& s);          // throws SceneError naming --method
+Quadrature parseQuadrature(const std::string& s);  // throws SceneError naming --quadrature
+
+}  // namespace lightshafts::tools

@@ -1,0 +1,95 @@
+#include "image_io.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace lightshafts::tools {
+
+namespace {
+
+// Writes to "<dir>/.<name>.tmp<pid>.<ext>" and renames over the target on success.
+template <class WriteFn>
+void atomicWrite(const std::string& path, WriteFn&& write) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  fs::path tmp = target.parent_path() /
+                 ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + target.extension().string());
+  try {
+    write(tmp.string());
+    fs::rename(tmp, target);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace
+
+void writeExr(const std::string& path, const ImageRgb& image, const std::string& sceneJson) {
+  atomicWrite(path, [&](const std::string& tmp) {
+    OIIO::ImageSpec spec(int(image.width), int(image.height), 3, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"R", "G", "B"};
+    spec.attribute("compression", "zip");
+    spec.attribute("oiio:ColorSpace", "Linear");
+    if (!sceneJson.empty()) spec.attribute("lightshafts:scene", sceneJson);
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw std::runtime_error("cannot create EXR writer for " + path + ": " + OIIO::geterror());
+    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, image.rgb.data()) || !out->close())
+      throw std::runtime_error("cannot write " + path + ": " + out->geterror());
+  });
+}
+
+void writePng(const std::string& path, const ImageRgb& image, double exposure) {
+  const size_t n = image.pixelCount();
+  if (exposure <= 0.0) {
+    std::vector<float> lum(n);
+    for (size_t i = 0; i < n; ++i) {
+      const float* p = &image.rgb[i * 3];
+      lum[i] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+    }
+    const size_t k = std::min(n - 1, size_t(0.995 * double(n)));
+    std::nth_element(lum.begin(), lum.begin() + k, lum.end());
+    exposure = lum[k] > 0.0f && std::isfinite(lum[k]) ? 1.0 / lum[k] : 1.0;
+  }
+  // Reinhard per channel with a white point at 4x the exposure reference, so the 99.5th percentile
+  // lands near 0.8 of display white before the sRGB curve.
+  constexpr double kWhite = 4.0;
+  OIIO::ImageSpec spec(int(image.width), int(image.height), 3, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageBuf lin(spec);
+  std::vector<float> mapped(n * 3);
+  for (size_t i = 0; i < n * 3; ++i) {
+    double x = std::max(0.0, double(image.rgb[i]) * exposure);
+    if (!std::isfinite(x)) x = kWhite;
+    mapped[i] = float(x * (1.0 + x / (kWhite * kWhite)) / (1.0 + x));
+    mapped[i] = std::min(mapped[i], 1.0f);
+  }
+  lin.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, mapped.data());
+  OIIO::ImageBuf srgb = OIIO::ImageBufAlgo::colorconvert(lin, "linear", "sRGB");
+  if (srgb.has_error()) throw std::runtime_error("sRGB conversion failed: " + srgb.geterror());
+  atomicWrite(path, [&](const std::string& tmp) {
+    if (!srgb.write(tmp, OIIO::TypeDesc::UINT8)) throw std::runtime_error("cannot write " + path + ": " + srgb.geterror());
+  });
+}
+
+ImageRgb readImage(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error("cannot read " + path + ": " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.nchannels < 3) throw std::runtime_error(path + ": expected at least 3 channels, found " + std::to_string(spec.nchannels));
+  ImageRgb img(uint32_t(spec.width), uint32_t(spec.height));
+  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, img.rgb.data()))
+    throw std::runtime_error("cannot read pixels of " + path + ": " + in->geterror());
+  in->close();
+  return img;
+}
+
+}  // namespace lightshafts::tools

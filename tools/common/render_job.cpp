@@ -1,0 +1,68 @@
+#include "common/render_job.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "lightshafts/context.h"
+
+namespace lightshafts::tools {
+
+namespace {
+
+std::string formatStats(const char* method, const std::string& device, const FrameStats& s, double wallMs) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s on %s: GPU frame %.2f ms (surface %.2f, decomposition %.2f, raster %.2f, composite %.2f), "
+                "wall %.2f ms; volumes %u, kept %u, sub-volume triangles %u",
+                method, device.c_str(), s.gpu.frame, s.gpu.surface, s.gpu.decomposition, s.gpu.raster, s.gpu.composite,
+                wallMs, s.volumes, s.volumesKept, s.trianglesNeeded);
+  return buf;
+}
+
+RenderResult renderProposed(const Scene& scene, const RenderOptions& opt) {
+  ContextOptions co;
+  co.validation = opt.validation;
+  co.device = opt.device;
+  auto ctx = HeadlessContext::create(co);
+  DeviceInfo info = ctx->deviceInfo();
+  if (!opt.quiet) info.diagnostics = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  auto renderer = Renderer::create(info);
+  if (!renderer) throw std::runtime_error(renderer.error().message);
+  Status s = renderer.value()->setScene(scene);
+  if (!s) throw std::runtime_error(s.error().message);
+  HeadlessContext::Frame f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+  for (uint32_t i = 1; i < opt.repeat; ++i) f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+  if (ctx->validationErrors() > 0)
+    throw std::runtime_error(std::to_string(ctx->validationErrors()) + " Vulkan validation messages; last: " +
+                             ctx->lastValidationMessage());
+  RenderResult r;
+  r.image = std::move(f.image);
+  r.stats = f.stats;
+  r.wallMs = f.wallMs;
+  r.summary = formatStats("proposed", ctx->deviceName(), f.stats, f.wallMs);
+  return r;
+}
+
+}  // namespace
+
+RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
+  RenderResult r;
+  switch (scene.render.method) {
+    case Method::Proposed:
+      r = renderProposed(scene, opt);
+      break;
+    case Method::Reference:
+      throw std::runtime_error("--method reference is not available in this build yet");
+    case Method::Conventional:
+      throw std::runtime_error("--method conventional is not available in this build yet");
+  }
+  for (float v : r.image.rgb)
+    if (!std::isfinite(v)) throw std::runtime_error("the render produced a non-finite pixel value");
+  return r;
+}
+
+}  // namespace lightshafts::tools
