@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "lightshafts/context.h"
+#include "lightshafts/reference.h"
 
 namespace lightshafts::tools {
 
@@ -55,8 +56,22 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
     case Method::Proposed:
       r = renderProposed(scene, opt);
       break;
-    case Method::Reference:
-      throw std::runtime_error("--method reference is not available in this build yet");
+    case Method::Reference: {
+      ReferenceOptions ro;
+      ro.threads = opt.threads;
+      ro.relativeTolerance = opt.tolerance;
+      const bool tty = !opt.quiet && ::isatty(2);
+      if (tty) ro.progress = [](double f) { std::fprintf(stderr, "\rreference: %5.1f%%", 100.0 * f); };
+      ReferenceResult ref = renderReference(scene, ro);
+      if (tty) std::fprintf(stderr, "\n");
+      r.image = std::move(ref.image);
+      r.wallMs = ref.stats.seconds * 1e3;
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "reference on the CPU: %.2f s, estimated max relative error %.2e",
+                    ref.stats.seconds, ref.stats.errorEstimate);
+      r.summary = buf;
+      break;
+    }
     case Method::Conventional:
       throw std::runtime_error("--method conventional is not available in this build yet");
   }
