@@ -125,25 +125,19 @@ int clipConvex(vec2 subject[kMaxPoly], int ns, vec2 clip[kMaxPoly], int nc, out 
   return n;
 }
 
-// Drops vertices that coincide with their predecessor or lie on the line through their
-// neighbours (clipping along shared edges produces both), so regions fan into few triangles.
+// Drops vertices that coincide with their predecessor (clipping along shared edges produces
+// them), so regions fan into fewer triangles. Collinear vertices stay: removing them by a
+// distance tolerance can cut real corners, and they only add empty triangles.
 int simplifyPolygon(inout vec2 poly[kMaxPoly], int n, float scale) {
-  float tol = 1e-5 * scale;
-  for (int pass = 0; pass < 2; ++pass) {
-    int m = 0;
-    vec2 outp[kMaxPoly];
-    for (int i = 0; i < n; ++i) {
-      vec2 prev = m > 0 ? outp[m - 1] : poly[(i + n - 1) % n];
-      vec2 cur = poly[i], next = poly[(i + 1) % n];
-      vec2 e = next - prev;
-      float len = length(e);
-      float dist = len > 0.0 ? abs(e.x * (cur.y - prev.y) - e.y * (cur.x - prev.x)) / len : length(cur - prev);
-      if (distance(cur, prev) > tol && dist > tol) outp[m++] = cur;
-    }
-    n = m;
-    for (int i = 0; i < n; ++i) poly[i] = outp[i];
+  float tol = 1e-6 * scale;
+  vec2 outp[kMaxPoly];
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (m == 0 || distance(poly[i], outp[m - 1]) > tol) outp[m++] = poly[i];
   }
-  return n;
+  if (m > 1 && distance(outp[m - 1], outp[0]) <= tol) --m;
+  for (int i = 0; i < m; ++i) poly[i] = outp[i];
+  return m;
 }
 
 // Half-spaces dot(p.xyz, x) + p.w >= 0 in view space: 0 near plane, 1-4 the frustum's sides

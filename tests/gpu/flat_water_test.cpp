@@ -92,12 +92,6 @@ const FlatCase kCases[] = {
     {"Sun0HorizontalHgMurky", 0, 0, {0, 0, -4}, {0, 10, -4}, {0, 0, 1}, true, true, 9},
     {"Sun60LookUpAlongRefractionHgClear", 60, 0, {0, 0, -10}, {0, 0, 0}, {0, 1, 0}, true, false, 17},
     {"Sun60LookDownAwayHgMurky", 60, 0, {0, 0, -3}, {-5, 0, -6}, {0, 0, 1}, true, true, 17},
-};
-
-// Known gaps (see the closing note of issue 2 / docs/accuracy.md): in these views whole regions of
-// some sub-volumes are still missing (tetrahedra clipped by the near plane and the frustum sides
-// when the eye lies on or near shared faces and edges). They run with --gtest_also_run_disabled_tests.
-const FlatCase kKnownGapCases[] = {
     {"Sun30DeepEyeLookDownHgMurky", 30, 0, {0, 0, -6}, {10, 0, -9}, {0, 0, 1}, true, true, 17},
     {"Sun0LookUpInsideWindowIsoClear", 0, 0, {0, 0, -5}, {1, 0, 0}, {1, 0, 0}, false, false, 17},
     {"Sun30LookUpOutsideWindowHgClear", 30, 0, {0, 0, -5}, {10, 0, 0.77}, {0, 0, 1}, true, false, 17},
@@ -111,11 +105,9 @@ const FlatCase kKnownGapCases[] = {
 
 INSTANTIATE_TEST_SUITE_P(Cases, FlatWater, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<FlatCase>& i) { return std::string(i.param.name); });
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownGaps, FlatWater, ::testing::ValuesIn(kKnownGapCases),
-                         [](const ::testing::TestParamInfo<FlatCase>& i) { return std::string(i.param.name); });
 
 // Looking straight down the refracted beam: every volume projects to a sliver or a point.
-TEST_F(GpuTest, DISABLED_FlatWaterAlongRefractionVector) {
+TEST_F(GpuTest, FlatWaterAlongRefractionVector) {
   FlatCase c{"along", 40, 0, {0, 0, -6}, {0, 0, 0}, {0, 1, 0}, true, false, 17};
   const Vec3 d = alongRefraction(40, -1);  // toward the sun's image
   c.lookAt = {c.eye[0] + d[0], c.eye[1] + d[1], c.eye[2] + d[2]};
@@ -135,14 +127,16 @@ namespace {
 TEST_F(GpuTest, DebugRatioMap) {
   const char* env = std::getenv("LIGHTSHAFTS_DEBUG_FLAT");
   if (!env) GTEST_SKIP() << "set LIGHTSHAFTS_DEBUG_FLAT=<case index> to print a ratio map";
-  Scene scene = flatScene(kKnownGapCases[std::atoi(env)]);
+  Scene scene = flatScene(kCases[std::atoi(env)]);
   if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_MAXD")) scene.render.maxDistance = std::atof(g);
   if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_GRID")) scene.surface.resolution = std::atoi(g);
   if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_SIZE")) scene.surface.size = std::atof(g);
   if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_CX")) scene.surface.center[0] = std::atof(g);
   if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_CY")) scene.surface.center[1] = std::atof(g);
   const ImageRgb e = std::getenv("LIGHTSHAFTS_DEBUG_REF") ? renderReference(scene).image : flatWaterImage(scene);
-  const ImageRgb g = renderGpu(scene).image;
+  const HeadlessContext::Frame fr = renderGpu(scene);
+  const ImageRgb& g = fr.image;
+  std::printf("triangles %u capacity %u attempts %d kept %u of %u\n", fr.stats.trianglesNeeded, fr.stats.triangleCapacity, fr.attempts, fr.stats.volumesKept, fr.stats.volumes);
   for (uint32_t y = 0; y < e.height; y += 4) {
     std::string line;
     for (uint32_t x = 0; x < e.width; x += 2) {
