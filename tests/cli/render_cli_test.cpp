@@ -1,0 +1,108 @@
+// lightshafts-render as a user runs it: bad input gets one clear line, exit code 2 and no output
+// file; a good run writes the files it was asked for.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path binDir() {
+  const char* bin = std::getenv("LIGHTSHAFTS_BIN_DIR");
+  return bin ? fs::path(bin) : fs::read_symlink("/proc/self/exe").parent_path();
+}
+
+fs::path dataDir() {
+  const char* d = std::getenv("LIGHTSHAFTS_TEST_DATA");
+  return d ? fs::path(d) : fs::path(__FILE__).parent_path().parent_path() / "data";
+}
+
+struct ToolRun {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+ToolRun runTool(const std::string& args) {
+  const std::string cmd = (binDir() / "lightshafts-render").string() + " " + args + " 2>&1";
+  ToolRun r{-1, {}};
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  while (size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class RenderCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("lightshafts_render_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+int lineCount(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// Every malformed scene in tests/data/bad: exit 2, exactly one line naming the key or the file
+// problem, and neither output written.
+TEST_F(RenderCli, MalformedScenesExit2WithOneLineAndNoOutput) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dataDir() / "bad")) {
+    ++files;
+    const fs::path exr = dir_ / "out.exr", png = dir_ / "out.png";
+    const ToolRun r = runTool("--scene " + e.path().string() + " --out " + exr.string() + " --png " + png.string());
+    EXPECT_EQ(r.code, 2) << e.path() << ": " << r.out;
+    EXPECT_EQ(lineCount(r.out), 1) << e.path() << ": " << r.out;
+    EXPECT_EQ(r.out.rfind("lightshafts-render: ", 0), 0u) << r.out;
+    EXPECT_FALSE(fs::exists(exr)) << e.path();
+    EXPECT_FALSE(fs::exists(png)) << e.path();
+  }
+  EXPECT_GT(files, 10);
+}
+
+TEST_F(RenderCli, MissingSceneFileNamesTheFile) {
+  const ToolRun r = runTool("--scene " + (dir_ / "nope.json").string() + " --png " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("nope.json"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+TEST_F(RenderCli, BadFlagsExit2) {
+  EXPECT_EQ(runTool("--width -5").code, 2);
+  EXPECT_EQ(runTool("--no-such-flag").code, 2);
+  EXPECT_EQ(runTool("--method nonsense --png " + (dir_ / "x.png").string()).code, 2);
+  EXPECT_EQ(runTool("--out " + (dir_ / "x.png").string()).code, 2);  // --out must be .exr
+  EXPECT_EQ(runTool("--png " + (dir_ / "missing_dir" / "x.png").string()).code, 2);
+}
+
+TEST_F(RenderCli, HelpDocumentsTheOptions) {
+  const ToolRun r = runTool("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* opt : {"--scene", "--out", "--png", "--width", "--height", "--method", "--quadrature", "--resolution"})
+    EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+}
+
+TEST_F(RenderCli, RendersSmallImageToExrAndPng) {
+  const fs::path exr = dir_ / "s.exr", png = dir_ / "s.png";
+  const ToolRun r = runTool("--width 48 --height 32 --resolution 16 --validation --out " + exr.string() + " --png " + png.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(exr));
+  EXPECT_TRUE(fs::exists(png));
+  EXPECT_NE(r.out.find("GPU frame"), std::string::npos) << r.out;
+}
+
+}  // namespace
