@@ -144,12 +144,12 @@ TEST(SceneJson, EmptyObjectKeepsTheStructDefaults) {
 TEST(SceneJson, DefaultSceneIsTheDocumentedOne) {
   const Scene s = defaultScene();
   EXPECT_NO_THROW(validateScene(s));
-  EXPECT_EQ(s.camera.position, (Vec3{0, 0, -4}));
-  EXPECT_EQ(s.camera.lookAt, (Vec3{6, 0, -1}));
+  EXPECT_EQ(s.camera.position, (Vec3{0, 0, -8}));
+  EXPECT_EQ(s.camera.lookAt, (Vec3{10, 0, -3}));
   EXPECT_EQ(s.sun.zenithDeg, 30.0);
-  EXPECT_EQ(s.water.absorption, (Rgb{0.35, 0.07, 0.04}));
+  EXPECT_EQ(s.water.absorption, (Rgb{0.35, 0.06, 0.03}));
   EXPECT_EQ(s.water.phase, PhaseModel::HenyeyGreenstein);
-  EXPECT_EQ(s.water.g, 0.85);
+  EXPECT_EQ(s.water.g, 0.75);
   EXPECT_EQ(s.surface.waves.size(), 4u);
   EXPECT_EQ(s.surface.resolution, 128u);
   EXPECT_EQ(s.render.slabs, 8u);
@@ -159,8 +159,8 @@ TEST(SceneJson, DefaultSceneIsTheDocumentedOne) {
 // docs/scene-format.md lists these defaults (the Scene struct's): change both together.
 TEST(SceneJson, StructDefaultsAreTheDocumentedOnes) {
   const Scene s{};
-  EXPECT_EQ(s.camera.position, (Vec3{0, 0, -4}));
-  EXPECT_EQ(s.camera.lookAt, (Vec3{6, 0, -1}));
+  EXPECT_EQ(s.camera.position, (Vec3{0, 0, -8}));
+  EXPECT_EQ(s.camera.lookAt, (Vec3{10, 0, -3}));
   EXPECT_EQ(s.camera.up, (Vec3{0, 0, 1}));
   EXPECT_EQ(s.camera.fovYDeg, 60.0);
   EXPECT_EQ(s.camera.width, 640u);

@@ -685,8 +685,8 @@ void writeCanonical(const nlohmann::ordered_json& j, int indent, std::string& ou
 
 Scene defaultScene() {
   Scene s;
-  s.camera.position = {0.0, 0.0, -4.0};
-  s.camera.lookAt = {6.0, 0.0, -1.0};
+  s.camera.position = {0.0, 0.0, -8.0};
+  s.camera.lookAt = {10.0, 0.0, -3.0};
   s.camera.up = {0.0, 0.0, 1.0};
   s.camera.fovYDeg = 60.0;
   s.camera.width = 640;
@@ -698,24 +698,25 @@ Scene defaultScene() {
   s.sun.angularDiameterDeg = 0.53;
 
   s.water.ior = 1.333;
-  s.water.absorption = {0.35, 0.07, 0.04};
-  s.water.scattering = {0.08, 0.10, 0.12};
+  s.water.absorption = {0.35, 0.06, 0.03};
+  s.water.scattering = {0.12, 0.16, 0.20};
   s.water.phase = PhaseModel::HenyeyGreenstein;
-  s.water.g = 0.85;
-  s.water.ambient = {0.5, 1.5, 2.5};
+  s.water.g = 0.75;
+  s.water.ambient = {0.1, 0.3, 0.5};
 
   s.surface.size = 40.0;
   s.surface.center = {10.0, 0.0};
   s.surface.resolution = 128;
   s.surface.waves = {
-      {0.12, 6.0, 10.0, 0.0},
-      {0.08, 3.7, -35.0, 40.0},
-      {0.05, 2.3, 70.0, 110.0},
-      {0.03, 1.3, 25.0, 200.0},
+      // Short, steep-ish swell: foci a few metres down, so the shafts are sharp.
+      {0.06, 3.0, 10.0, 0.0},
+      {0.04, 2.1, -35.0, 40.0},
+      {0.025, 1.4, 70.0, 110.0},
+      {0.05, 5.0, 25.0, 200.0},
   };
   s.surface.time = 0.0;
 
-  s.sky.radiance = {20.0, 35.0, 50.0};
+  s.sky.radiance = {6.0, 10.0, 14.0};
 
   s.render.maxDistance = 60.0;
   s.render.method = Method::Proposed;
