@@ -25,6 +25,11 @@ layout(std430, set = 0, binding = kBindingCounts) buffer CountsBuf { uint counts
 layout(std430, set = 0, binding = kBindingVertices) writeonly buffer VertexBuf { ShaftVertexGpu outVerts[]; };
 layout(std430, set = 0, binding = kBindingCounters) readonly buffer CountersBuf { CountersGpu counters; };
 
+// Automatic splitting along the rays (see main): the tolerance on the spread of the refraction
+// vectors over one piece relative to the triangle's size, and a cap on pieces per interval.
+const float kShapeTolerance = 0.5;
+const uint kMaxAutoPieces = 32u;
+
 uint gVolume;
 uint gCursor;  // triangles counted (count pass) or next triangle slot (emit pass)
 uint gLimit;   // emit pass: end of this volume's slots (the count pass's count may differ from the
@@ -439,8 +444,16 @@ void main() {
         if (roots[r] > 1e-3 * sMax && roots[r] < (1.0 - 1e-3) * sMax) levels[numLevels++] = roots[r];
     }
     levels[numLevels++] = sMax;
-    uint pieces = max(frame.options.x, 1u);
+    // Pieces per interval: at least render.segments, and enough that the cross-section's shape
+    // changes little within one piece (the refraction vectors' spread over a piece stays below
+    // kShapeTolerance of the triangle's size), so the affine map of each tetrahedron follows the
+    // bilinear side faces of the true volume.
+    float spread = max(max(distance(t[0], t[1]), distance(t[1], t[2])), distance(t[0], t[2]));
+    float edge = (distance(S[0], S[1]) + distance(S[1], S[2]) + distance(S[0], S[2])) / 3.0;
     for (int L = 0; L + 1 < numLevels; ++L) {
+      float len = levels[L + 1] - levels[L];
+      uint autoPieces = uint(min(ceil(len * spread / (kShapeTolerance * edge)), float(kMaxAutoPieces)));
+      uint pieces = max(max(frame.options.x, 1u), autoPieces);
       for (uint p = 0u; p < pieces; ++p) {
         float s0 = mix(levels[L], levels[L + 1], float(p) / float(pieces));
         float s1 = mix(levels[L], levels[L + 1], float(p + 1u) / float(pieces));

@@ -159,8 +159,8 @@ TEST(SceneJson, DefaultSceneIsTheDocumentedOne) {
 // docs/scene-format.md lists these defaults (the Scene struct's): change both together.
 TEST(SceneJson, StructDefaultsAreTheDocumentedOnes) {
   const Scene s{};
-  EXPECT_EQ(s.camera.position, (Vec3{0, 0, -8}));
-  EXPECT_EQ(s.camera.lookAt, (Vec3{10, 0, -3}));
+  EXPECT_EQ(s.camera.position, (Vec3{0, 0, -4}));
+  EXPECT_EQ(s.camera.lookAt, (Vec3{6, 0, -1}));
   EXPECT_EQ(s.camera.up, (Vec3{0, 0, 1}));
   EXPECT_EQ(s.camera.fovYDeg, 60.0);
   EXPECT_EQ(s.camera.width, 640u);
