@@ -187,9 +187,8 @@ void emitRegion(vec2 apex, vec2 qu, vec2 qv, int r, int s) {
   }
   if (!(0.5 * abs(orient2(apex, qu, qv)) > kMinRegionPixels * pixelArea())) return;
   if (kEmit && gCursor < gLimit) {
-    emitVertex(gCursor * 3u + 0u, apex, front, back, false);
-    emitVertex(gCursor * 3u + 1u, qu, front, back, false);
-    emitVertex(gCursor * 3u + 2u, qv, front, back, false);
+    vec2 corner[3] = vec2[3](apex, qu, qv);
+    for (uint i = 0u; i < 3u + frame.options.w; ++i) emitVertex(gCursor * 3u + i, corner[i], front, back, false);
   }
   gCursor += 1u;
 }
@@ -213,34 +212,41 @@ void processTetProjected(vec3 V[4]) {
   }
   vec2 lo = min(min(q[0], q[1]), min(q[2], q[3])), hi = max(max(q[0], q[1]), max(q[2], q[3]));
   faceScale[0] = max(hi.x - lo.x, hi.y - lo.y);
+  vec2 apex = vec2(0.0);
+  int regions = 0;
+  ivec4 reg[4];  // (u, v, r, s): outer edge (u, v), faces opposite r and s
   // Class 1?
   for (int m = 0; m < 4; ++m) {
     int a = (m + 1) & 3, b = (m + 2) & 3, c = (m + 3) & 3;
     float o = orient2(q[a], q[b], q[c]);
     float o1 = orient2(q[a], q[b], q[m]), o2 = orient2(q[b], q[c], q[m]), o3 = orient2(q[c], q[a], q[m]);
     if ((o > 0.0 && o1 >= 0.0 && o2 >= 0.0 && o3 >= 0.0) || (o < 0.0 && o1 <= 0.0 && o2 <= 0.0 && o3 <= 0.0)) {
-      emitRegion(q[m], q[a], q[b], m, c);
-      emitRegion(q[m], q[b], q[c], m, a);
-      emitRegion(q[m], q[c], q[a], m, b);
-      return;
+      apex = q[m];
+      regions = 3;
+      reg[0] = ivec4(a, b, m, c);
+      reg[1] = ivec4(b, c, m, a);
+      reg[2] = ivec4(c, a, m, b);
+      break;
     }
   }
   // Class 2: exactly one pair of opposite edges crosses.
   const ivec4 kPairs[3] = ivec4[3](ivec4(0, 1, 2, 3), ivec4(0, 2, 1, 3), ivec4(0, 3, 1, 2));
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 3 && regions == 0; ++k) {
     int a = kPairs[k].x, b = kPairs[k].y, c = kPairs[k].z, d = kPairs[k].w;
     float oc = orient2(q[a], q[b], q[c]), od = orient2(q[a], q[b], q[d]);
     float oa = orient2(q[c], q[d], q[a]), ob = orient2(q[c], q[d], q[b]);
-    if (oc * od < 0.0 && oa * ob < 0.0) {
-      vec2 x = q[a] + (q[b] - q[a]) * (oa / (oa - ob));
-      emitRegion(x, q[a], q[c], b, d);  // edge (a, c): faces opposite b and d
-      emitRegion(x, q[c], q[b], a, d);  // edge (c, b)
-      emitRegion(x, q[b], q[d], a, c);  // edge (b, d)
-      emitRegion(x, q[d], q[a], b, c);  // edge (d, a)
-      return;
+    if (regions == 0 && oc * od < 0.0 && oa * ob < 0.0) {
+      apex = q[a] + (q[b] - q[a]) * (oa / (oa - ob));
+      regions = 4;
+      reg[0] = ivec4(a, c, b, d);  // edge (a, c): faces opposite b and d
+      reg[1] = ivec4(c, b, a, d);  // edge (c, b)
+      reg[2] = ivec4(b, d, a, c);  // edge (b, d)
+      reg[3] = ivec4(d, a, b, c);  // edge (d, a)
     }
   }
-  // Degenerate projection (a sliver or a point): no area on screen.
+  // Degenerate projection (a sliver or a point) leaves regions = 0: no area on screen.
+  // One call site keeps the shader small (see the tetrahedron loop in main).
+  for (int i = 0; i < regions; ++i) emitRegion(apex, q[reg[i].x], q[reg[i].y], reg[i].z, reg[i].w);
 }
 
 void processTet(vec3 P[4], vec3 C[4]) {
@@ -361,9 +367,8 @@ void processTet(vec3 P[4], vec3 C[4]) {
         for (int t = 0; t < nr - 2; ++t) {
           uint slot = gCursor + uint(t);
           if (slot >= gLimit) break;
-          emitVertex(slot * 3u + 0u, region[0], fi, bi, eyeEntry);
-          emitVertex(slot * 3u + 1u, region[t + 1], fi, bi, eyeEntry);
-          emitVertex(slot * 3u + 2u, region[t + 2], fi, bi, eyeEntry);
+          for (uint i = 0u; i < 3u + frame.options.w; ++i)
+            emitVertex(slot * 3u + i, region[i == 0u ? 0 : t + int(i)], fi, bi, eyeEntry);
         }
       }
       gCursor += tris;
@@ -384,6 +389,38 @@ bool outsideFrustum(vec3 pts[6]) {
     n = n && p.z < frame.forward.w;
   }
   return r || l || u || d || n;
+}
+
+// Narrows [sLo, sHi] to the part of the volume that can be seen: for each half-space of the view
+// frustum (near plane and sides) the cross-section Delta(s) meets it iff one of its vertices does,
+// and each vertex's signed distance is affine in s, so every plane allows a half-line of s (or
+// all, or nothing); their intersection bounds the visible piece. Conservative: a cross-section
+// meeting every half-space need not meet the frustum, but nothing visible is cut.
+void trimToView(vec3 S[3], vec3 t[3], inout float sLo, inout float sHi) {
+  float tx = 1.05 * frame.eye.w, ty = 1.05 * frame.right.w;  // 5% margin against rounding
+  for (int pl = 0; pl < 5; ++pl) {
+    // inward plane in view space: dot(n, x) + w >= 0
+    vec4 P = pl == 0 ? vec4(0.0, 0.0, 1.0, -frame.forward.w)
+           : pl == 1 ? vec4(-1.0, 0.0, tx, 0.0)
+           : pl == 2 ? vec4(1.0, 0.0, tx, 0.0)
+           : pl == 3 ? vec4(0.0, -1.0, ty, 0.0)
+                     : vec4(0.0, 1.0, ty, 0.0);
+    float lower = 1e30, upper = -1e30;
+    bool all = false;
+    for (int k = 0; k < 3; ++k) {
+      float a = dot(P.xyz, toView(S[k])) + P.w;
+      vec3 dv = vec3(dot(frame.right.xyz, t[k]), dot(frame.up.xyz, t[k]), dot(frame.forward.xyz, t[k]));
+      float b = dot(P.xyz, dv);
+      if (b > 0.0) lower = min(lower, -a / b);
+      else if (b < 0.0) upper = max(upper, -a / b);
+      else if (a >= 0.0) all = true;
+    }
+    if (all || (upper >= lower)) continue;  // the union of the half-lines is everything
+    if (lower < 1e30 && upper > -1e30) continue;  // two disjoint pieces: keep the hull (all)
+    if (lower < 1e30) sLo = max(sLo, lower);
+    else if (upper > -1e30) sHi = min(sHi, upper);
+    else { sHi = sLo; return; }  // no vertex ever inside this half-space
+  }
 }
 
 void main() {
@@ -413,11 +450,16 @@ void main() {
     vec3 pts[6] = vec3[6](S[0], S[1], S[2], S[0] + sMax * t[0], S[1] + sMax * t[1], S[2] + sMax * t[2]);
     keep = !outsideFrustum(pts);
   }
+  float sLo = 0.0, sHi = sMax;
+  if (keep) {
+    trimToView(S, t, sLo, sHi);
+    keep = sLo < sHi;
+  }
   if (keep) {
     // Split points: where the cross-section seen along the mean beam direction inverts.
     float levels[8];
     int numLevels = 0;
-    levels[numLevels++] = 0.0;
+    levels[numLevels++] = sLo;
     if (frame.options.y != 0u) {
       vec3 tb = normalize(t[0] + t[1] + t[2]);
       vec3 e1 = S[1] - S[0], e2 = S[2] - S[0], d1 = t[1] - t[0], d2 = t[2] - t[0];
@@ -440,10 +482,11 @@ void main() {
       if (nr == 2 && roots[0] > roots[1]) {
         float tmp = roots[0]; roots[0] = roots[1]; roots[1] = tmp;
       }
+      float margin = 1e-3 * (sHi - sLo);
       for (int r = 0; r < nr; ++r)
-        if (roots[r] > 1e-3 * sMax && roots[r] < (1.0 - 1e-3) * sMax) levels[numLevels++] = roots[r];
+        if (roots[r] > sLo + margin && roots[r] < sHi - margin) levels[numLevels++] = roots[r];
     }
-    levels[numLevels++] = sMax;
+    levels[numLevels++] = sHi;
     // Pieces per interval: at least render.segments, and enough that the cross-section's shape
     // changes little within one piece (the refraction vectors' spread over a piece stays below
     // kShapeTolerance of the triangle's size), so the affine map of each tetrahedron follows the
@@ -462,11 +505,20 @@ void main() {
         // coordinates (w1, w2, s) of the six corners
         vec3 cT0 = vec3(0, 0, s0), cT1 = vec3(1, 0, s0), cT2 = vec3(0, 1, s0);
         vec3 cB0 = vec3(0, 0, s1), cB1 = vec3(1, 0, s1), cB2 = vec3(0, 1, s1);
-        // three tetrahedra, vertex order a < b < c (docs/architecture.md)
-        vec3 P[4], C[4];
-        P = vec3[4](T0, T1, T2, B2); C = vec3[4](cT0, cT1, cT2, cB2); processTet(P, C);
-        P = vec3[4](T0, T1, B1, B2); C = vec3[4](cT0, cT1, cB1, cB2); processTet(P, C);
-        P = vec3[4](T0, B0, B1, B2); C = vec3[4](cT0, cB0, cB1, cB2); processTet(P, C);
+        // Three tetrahedra, vertex order a < b < c (docs/architecture.md). A loop with a bound
+        // the compiler cannot see (options.w is 0) keeps one copy of processTet: unrolled three
+        // times, llvmpipe spends minutes compiling the shader.
+        for (uint k = 0u; k < 3u + frame.options.w; ++k) {
+          vec3 P[4], C[4];
+          if (k == 0u) {
+            P = vec3[4](T0, T1, T2, B2); C = vec3[4](cT0, cT1, cT2, cB2);
+          } else if (k == 1u) {
+            P = vec3[4](T0, T1, B1, B2); C = vec3[4](cT0, cT1, cB1, cB2);
+          } else {
+            P = vec3[4](T0, B0, B1, B2); C = vec3[4](cT0, cB0, cB1, cB2);
+          }
+          processTet(P, C);
+        }
       }
     }
   }

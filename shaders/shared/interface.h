@@ -75,7 +75,7 @@ struct FrameUniforms {
   vec4 viewport;     // width, height, 1/width, 1/height [pixels]
   vec4 surface;      // size [m], center x, center y, grid step [m]
   uvec4 counts;      // N (vertices per side), wave count, volume count, triangle capacity
-  uvec4 options;     // uniform segments per volume, split foci (0/1), unused, unused
+  uvec4 options;     // uniform segments per volume, split foci (0/1), unused, 0 (opaque loop bound)
   vec4 waves[kMaxWaves];  // amplitude [m], k [rad/m], direction [rad], phase incl. omega t [rad]
 };
 
