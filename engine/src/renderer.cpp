@@ -200,7 +200,7 @@ void Renderer::Impl::applyScene(const Scene& s) {
     retire(std::move(counts));
     const uint32_t volumes = 2 * (n - 1) * (n - 1);
     surface = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(n) * n * sizeof(gpu::SurfaceVertexGpu),
-                                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryKind::DeviceLocal, "surface");
+                                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryKind::DeviceLocal, "surface");
     counts = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(volumes + 1) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                            gpu::MemoryKind::DeviceLocal, "volume counts");
     gridN = n;
@@ -463,5 +463,18 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
 }
 
 const std::string& Renderer::deviceName() const { return impl_->deviceName; }
+
+VkDeviceSize Renderer::surfaceBytes() const { return impl_->surface ? impl_->surface->size() : 0; }
+
+Status Renderer::recordSurfaceCopy(VkCommandBuffer cmd, VkBuffer dst) const {
+  if (!impl_->surface) return Error{"recordSurfaceCopy() before setScene()", VK_ERROR_INITIALIZATION_FAILED};
+  const VkBufferMemoryBarrier2 b = gpu::bufferBarrier(impl_->surface->handle(), VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                                      VK_ACCESS_2_TRANSFER_READ_BIT);
+  gpu::cmdBarriers(impl_->dev, cmd, &b, 1);
+  const VkBufferCopy region{0, 0, impl_->surface->size()};
+  impl_->fn.vkCmdCopyBuffer(cmd, impl_->surface->handle(), dst, 1, &region);
+  return Status::success();
+}
 
 }  // namespace lightshafts

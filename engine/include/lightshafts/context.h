@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "lightshafts/image.h"
 #include "lightshafts/renderer.h"
@@ -46,6 +47,8 @@ class HeadlessContext {
   // Renders the renderer's current scene into a fresh float target (cleared to 0) and reads it back.
   // Re-renders when the sub-volume buffer overflowed (the renderer grows it). Throws on failure.
   Frame render(Renderer& renderer, uint32_t width, uint32_t height);
+  // Reads back the renderer's GPU surface buffer (after render()): 12 floats per grid vertex.
+  std::vector<float> readSurface(const Renderer& renderer);
 
   struct Impl;
 

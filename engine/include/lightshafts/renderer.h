@@ -81,6 +81,12 @@ class Renderer {
   Result<FrameStats> readStats(uint32_t slot);
   const std::string& deviceName() const;
 
+  // Diagnostics: records a copy of the GPU surface buffer (SurfaceVertexGpu[N*N] of
+  // shaders/shared/interface.h, 12 floats per vertex) into `dst` after the last recorded frame's
+  // surface pass. `dst` needs surfaceBytes() bytes and TRANSFER_DST usage.
+  Status recordSurfaceCopy(VkCommandBuffer cmd, VkBuffer dst) const;
+  VkDeviceSize surfaceBytes() const;
+
   struct Impl;
 
  private:

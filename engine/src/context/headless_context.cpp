@@ -374,6 +374,31 @@ std::string HeadlessContext::lastValidationMessage() const {
   return impl_->lastMessage;
 }
 
+std::vector<float> HeadlessContext::readSurface(const Renderer& renderer) {
+  Impl& m = *impl_;
+  const VkDeviceSize bytes = renderer.surfaceBytes();
+  if (bytes == 0) throw std::runtime_error("the renderer has no surface yet");
+  gpu::Buffer dst(m.dev, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryKind::HostVisible, "surface readback");
+  gpu::check(m.vkResetCommandBuffer(m.cmd, 0), "vkResetCommandBuffer");
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  gpu::check(m.vkBeginCommandBuffer(m.cmd, &bi), "vkBeginCommandBuffer");
+  Status s = renderer.recordSurfaceCopy(m.cmd, dst.handle());
+  VkBufferMemoryBarrier2 hb = gpu::bufferBarrier(dst.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                                 VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+  gpu::cmdBarriers(m.dev, m.cmd, &hb, 1);
+  gpu::check(m.vkEndCommandBuffer(m.cmd), "vkEndCommandBuffer");
+  if (!s) throw std::runtime_error(s.error().message);
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &m.cmd;
+  gpu::check(m.vkResetFences(m.device, 1, &m.fence), "vkResetFences");
+  gpu::check(m.vkQueueSubmit(m.queue, 1, &si, m.fence), "vkQueueSubmit");
+  gpu::check(m.vkWaitForFences(m.device, 1, &m.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  const float* p = static_cast<const float*>(dst.mapped());
+  return std::vector<float>(p, p + bytes / sizeof(float));
+}
+
 HeadlessContext::Frame HeadlessContext::render(Renderer& renderer, uint32_t width, uint32_t height) {
   Frame f = impl_->renderOnce(renderer, width, height);
   for (int attempt = 2; f.stats.overflow && attempt <= 4; ++attempt) {

@@ -63,6 +63,7 @@ namespace lightshafts::gpu {
   X(vkCmdSetViewport)                   \
   X(vkCmdSetScissor)                    \
   X(vkCmdFillBuffer)                    \
+  X(vkCmdCopyBuffer)                    \
   X(vkCmdUpdateBuffer)
 
 struct VkFunctions {
