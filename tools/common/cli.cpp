@@ -13,7 +13,7 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
   app.add_option("--time", opt.time, "Surface time in seconds (overrides surface.time; waves move with omega^2 = g k)");
   app.add_option("--method", opt.method, "proposed | reference | conventional (overrides render.method)");
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
-  app.add_option("--segments", opt.segments, "Proposed method: uniform splits of each volume along its rays (>= 1)");
+  app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
   app.add_option("--slabs", opt.slabs, "Conventional method: slabs per illumination volume");
   app.add_option("--threads", opt.threads, "Reference method: worker threads (0 = all cores)");
   app.add_option("--tolerance", opt.tolerance, "Reference method: relative tolerance of the per-pixel quadrature")

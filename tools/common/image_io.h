@@ -11,8 +11,9 @@ namespace lightshafts::tools {
 // Linear float EXR with channels R, G, B (zip compression). Extra string attributes are stored
 // under the "lightshafts:" namespace. Throws std::runtime_error on failure.
 void writeExr(const std::string& path, const ImageRgb& image, const std::string& sceneJson = {});
-// Tone-mapped 8-bit sRGB PNG: exposure scales radiance (exposure <= 0: automatic, maps the 99.5th
-// percentile luminance to 0.8), then x / (1 + x) per channel after a 1.6x pre-gain, then sRGB.
+// Tone-mapped 8-bit sRGB PNG: exposure scales radiance (exposure <= 0: automatic, the 99.5th
+// percentile luminance becomes 1), then extended Reinhard x (1 + x/16) / (1 + x) per channel
+// (white at 4), then the sRGB curve through OpenImageIO.
 void writePng(const std::string& path, const ImageRgb& image, double exposure = 0.0);
 // Reads the first three channels of any image OIIO can read, as linear float.
 ImageRgb readImage(const std::string& path);

@@ -73,7 +73,7 @@ struct Render {
   Method method = Method::Proposed;
   Quadrature quadrature = Quadrature::ClosedForm;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
-  uint32_t segments = 1;      // extra uniform splits of every volume along the rays, >= 1
+  uint32_t segments = 1;      // minimum pieces per volume along the rays (more are added automatically), >= 1
   uint32_t slabs = 8;         // conventional method: slabs per volume
 };
 
