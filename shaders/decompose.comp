@@ -27,8 +27,8 @@ layout(std430, set = 0, binding = kBindingCounters) readonly buffer CountersBuf 
 
 // Automatic splitting along the rays (see main): the tolerance on the spread of the refraction
 // vectors over one piece relative to the triangle's size, and a cap on pieces per interval.
-const float kShapeTolerance = 0.5;
-const uint kMaxAutoPieces = 32u;
+// (render.shape_tolerance and render.focus_tolerance arrive in frame.tuning)
+const uint kMaxAutoPieces = 48u;
 
 uint gVolume;
 uint gCursor;  // triangles counted (count pass) or next triangle slot (emit pass)
@@ -460,12 +460,13 @@ void main() {
     float levels[8];
     int numLevels = 0;
     levels[numLevels++] = sLo;
+    // D(s) ~ c0 + c1 s + c2 s^2: the cross-section's area seen along the mean beam direction.
+    vec3 tb = normalize(t[0] + t[1] + t[2]);
+    vec3 e1 = S[1] - S[0], e2 = S[2] - S[0], d1 = t[1] - t[0], d2 = t[2] - t[0];
+    float c0 = dot(cross(e1, e2), tb);
+    float c1 = dot(cross(e1, d2) + cross(d1, e2), tb);
+    float c2 = dot(cross(d1, d2), tb);
     if (frame.options.y != 0u) {
-      vec3 tb = normalize(t[0] + t[1] + t[2]);
-      vec3 e1 = S[1] - S[0], e2 = S[2] - S[0], d1 = t[1] - t[0], d2 = t[2] - t[0];
-      float c0 = dot(cross(e1, e2), tb);
-      float c1 = dot(cross(e1, d2) + cross(d1, e2), tb);
-      float c2 = dot(cross(d1, d2), tb);
       float roots[2];
       int nr = 0;
       if (abs(c2) > 1e-12 * max(abs(c1), abs(c0))) {
@@ -487,19 +488,25 @@ void main() {
         if (roots[r] > sLo + margin && roots[r] < sHi - margin) levels[numLevels++] = roots[r];
     }
     levels[numLevels++] = sHi;
-    // Pieces per interval: at least render.segments, and enough that the cross-section's shape
-    // changes little within one piece (the refraction vectors' spread over a piece stays below
-    // kShapeTolerance of the triangle's size), so the affine map of each tetrahedron follows the
-    // bilinear side faces of the true volume.
+    // Pieces along the rays: at least render.segments per interval; a piece is cut short where
+    // the refraction vectors' spread over it exceeds shape_tolerance times the triangle's size, and
+    // where the cross-section D(s) changes by more than focus_tolerance of itself (near a focus
+    // the pieces shrink geometrically), so each tetrahedron's affine map follows the true volume.
     float spread = max(max(distance(t[0], t[1]), distance(t[1], t[2])), distance(t[0], t[2]));
     float edge = (distance(S[0], S[1]) + distance(S[1], S[2]) + distance(S[0], S[2])) / 3.0;
+    float shapeStep = spread > 0.0 ? frame.tuning.x * edge / spread : 1e30;
     for (int L = 0; L + 1 < numLevels; ++L) {
-      float len = levels[L + 1] - levels[L];
-      uint autoPieces = uint(min(ceil(len * spread / (kShapeTolerance * edge)), float(kMaxAutoPieces)));
-      uint pieces = max(max(frame.options.x, 1u), autoPieces);
-      for (uint p = 0u; p < pieces; ++p) {
-        float s0 = mix(levels[L], levels[L + 1], float(p) / float(pieces));
-        float s1 = mix(levels[L], levels[L + 1], float(p + 1u) / float(pieces));
+      float a = levels[L], b = levels[L + 1];
+      uint piecesLeft = kMaxAutoPieces / uint(numLevels - 1);  // every interval gets its share
+      float minStep = (b - a) / float(piecesLeft);
+      float maxStep = (b - a) / float(max(frame.options.x, 1u));
+      float s0 = a;
+      while (s0 < b) {
+        float Dv = c0 + s0 * (c1 + c2 * s0), dD = c1 + 2.0 * c2 * s0;
+        float focusStep = abs(dD) > 0.0 ? frame.tuning.y * abs(Dv) / abs(dD) : 1e30;
+        float step = clamp(min(shapeStep, focusStep), minStep, maxStep);
+        float s1 = (piecesLeft == 1u || b - (s0 + step) < 0.25 * step) ? b : s0 + step;
+        --piecesLeft;
         vec3 T0 = S[0] + s0 * t[0], T1 = S[1] + s0 * t[1], T2 = S[2] + s0 * t[2];
         vec3 B0 = S[0] + s1 * t[0], B1 = S[1] + s1 * t[1], B2 = S[2] + s1 * t[2];
         // coordinates (w1, w2, s) of the six corners
@@ -519,6 +526,7 @@ void main() {
           }
           processTet(P, C);
         }
+        s0 = s1;
       }
     }
   }

@@ -252,6 +252,7 @@ void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height) 
   u.surface = {float(sf.size), float(sf.center[0]), float(sf.center[1]), float(sf.size / double(sf.resolution - 1))};
   u.counts = {sf.resolution, uint32_t(sf.waves.size()), 2 * (sf.resolution - 1) * (sf.resolution - 1), capacity};
   u.options = {std::max<uint32_t>(scene.render.segments, 1), scene.render.splitFoci ? 1u : 0u, 0u, 0u};
+  u.tuning = {float(scene.render.shapeTolerance), float(scene.render.focusTolerance), 0.0f, 0.0f};
   for (size_t i = 0; i < sf.waves.size() && i < gpu::kMaxWaves; ++i) {
     const Wave& w = sf.waves[i];
     const double k = 2.0 * kPi / w.wavelength;

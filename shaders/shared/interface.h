@@ -75,7 +75,8 @@ struct FrameUniforms {
   vec4 viewport;     // width, height, 1/width, 1/height [pixels]
   vec4 surface;      // size [m], center x, center y, grid step [m]
   uvec4 counts;      // N (vertices per side), wave count, volume count, triangle capacity
-  uvec4 options;     // uniform segments per volume, split foci (0/1), unused, 0 (opaque loop bound)
+  uvec4 options;     // minimum pieces per volume, split foci (0/1), unused, 0 (opaque loop bound)
+  vec4 tuning;       // shape tolerance, focus tolerance, unused, unused (render.* of the scene)
   vec4 waves[kMaxWaves];  // amplitude [m], k [rad/m], direction [rad], phase incl. omega t [rad]
 };
 
@@ -105,7 +106,7 @@ struct CountersGpu {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(FrameUniforms) == 16 * 14 + 16 * kMaxWaves);
+static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
 static_assert(sizeof(CountersGpu) == 32);

@@ -92,6 +92,8 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
   EXPECT_EQ(a.render.method, b.render.method);
   EXPECT_EQ(a.render.quadrature, b.render.quadrature);
   EXPECT_EQ(a.render.splitFoci, b.render.splitFoci);
+  EXPECT_EQ(a.render.shapeTolerance, b.render.shapeTolerance);
+  EXPECT_EQ(a.render.focusTolerance, b.render.focusTolerance);
   EXPECT_EQ(a.render.segments, b.render.segments);
   EXPECT_EQ(a.render.slabs, b.render.slabs);
 }

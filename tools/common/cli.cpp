@@ -14,6 +14,8 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
   app.add_option("--method", opt.method, "proposed | reference | conventional (overrides render.method)");
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
+  app.add_option("--shape-tolerance", opt.shapeTolerance, "Proposed method: split pieces where the rays spread by more than this x triangle size (render.shape_tolerance)");
+  app.add_option("--focus-tolerance", opt.focusTolerance, "Proposed method: split pieces where the cross-section changes by more than this fraction (render.focus_tolerance)");
   app.add_option("--slabs", opt.slabs, "Conventional method: slabs per illumination volume");
   app.add_option("--threads", opt.threads, "Reference method: worker threads (0 = all cores)");
   app.add_option("--tolerance", opt.tolerance, "Reference method: relative tolerance of the per-pixel quadrature")
@@ -48,6 +50,8 @@ std::optional<Scene> resolveScene(const RenderOptions& opt, const char* tool) {
     if (opt.time) s.surface.time = *opt.time;
     if (opt.segments) s.render.segments = *opt.segments;
     if (opt.slabs) s.render.slabs = *opt.slabs;
+    if (opt.shapeTolerance) s.render.shapeTolerance = *opt.shapeTolerance;
+    if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
     if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
     if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
     validateScene(s);

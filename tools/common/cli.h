@@ -17,6 +17,7 @@ struct RenderOptions {
   std::string method;             // proposed | reference | conventional (overrides render.method)
   std::string quadrature;         // closed_form | gauss2 | gauss4
   std::optional<uint32_t> slabs;
+  std::optional<double> shapeTolerance, focusTolerance;
   unsigned threads = 0;           // reference: worker threads (0 = all cores)
   double tolerance = 1e-4;        // reference: relative tolerance per pixel
   std::string device;             // Vulkan device name substring or index

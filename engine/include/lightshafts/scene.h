@@ -73,6 +73,8 @@ struct Render {
   Method method = Method::Proposed;
   Quadrature quadrature = Quadrature::ClosedForm;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
+  double shapeTolerance = 0.5;   // split where the rays' spread over a piece exceeds this x triangle size
+  double focusTolerance = 0.25;  // split where the cross-section changes by more than this fraction
   uint32_t segments = 1;      // minimum pieces per volume along the rays (more are added automatically), >= 1
   uint32_t slabs = 8;         // conventional method: slabs per volume
 };

@@ -613,7 +613,7 @@ void parseSky(const Json& j, Sky& s) {
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
-  checkKeys(j, path, {"max_distance", "method", "quadrature", "split_foci", "segments", "slabs"});
+  checkKeys(j, path, {"max_distance", "method", "quadrature", "split_foci", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
   if (const Json* v = member(j, "max_distance")) r.maxDistance = readNumber(*v, child(path, "max_distance"));
   if (const Json* v = member(j, "method")) {
     const std::string& name = readString(*v, child(path, "method"));
@@ -630,6 +630,8 @@ void parseRender(const Json& j, Render& r) {
     else fail(child(path, "quadrature"), "unknown quadrature " + quote(name) + " (expected \"closed_form\", \"gauss2\" or \"gauss4\")");
   }
   if (const Json* v = member(j, "split_foci")) r.splitFoci = readBool(*v, child(path, "split_foci"));
+  if (const Json* v = member(j, "shape_tolerance")) r.shapeTolerance = readNumber(*v, child(path, "shape_tolerance"));
+  if (const Json* v = member(j, "focus_tolerance")) r.focusTolerance = readNumber(*v, child(path, "focus_tolerance"));
   if (const Json* v = member(j, "segments")) {
     const Count n = readCount(*v, child(path, "segments"), 1);
     checkCountRange(child(path, "segments"), n.value, 1, kMaxSegments);
@@ -840,6 +842,8 @@ void validateScene(const Scene& s) {
   checkInterval("render.max_distance", r.maxDistance, 0.0, false, kMaxDistance, true, "m");
   if (!methodName(r.method)) fail("render.method", "invalid value " + std::to_string(static_cast<int>(r.method)));
   if (!quadratureName(r.quadrature)) fail("render.quadrature", "invalid value " + std::to_string(static_cast<int>(r.quadrature)));
+  checkInterval("render.shape_tolerance", r.shapeTolerance, 0.01, true, 100.0, true, "");
+  checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
   checkCountRange("render.segments", r.segments, 1, kMaxSegments);
   checkCountRange("render.slabs", r.slabs, 1, kMaxSlabs);
 }
@@ -904,6 +908,8 @@ std::string sceneToJson(const Scene& s) {
   render["method"] = name(methodName(s.render.method), "render.method", static_cast<int>(s.render.method));
   render["quadrature"] = name(quadratureName(s.render.quadrature), "render.quadrature", static_cast<int>(s.render.quadrature));
   render["split_foci"] = s.render.splitFoci;
+  render["shape_tolerance"] = s.render.shapeTolerance;
+  render["focus_tolerance"] = s.render.focusTolerance;
   render["segments"] = s.render.segments;
   render["slabs"] = s.render.slabs;
 
