@@ -1,6 +1,6 @@
 // The proposed method (GPU) against the CPU reference on a wavy scene with caustic focusing.
 //
-// Bounds: relative RMSE <= 4% and image means within 2% (measured: 2.5% and 0.8%, see
+// Bounds: relative RMSE <= 4% and image means within 2% (measured: 2.8% and 0.2%, see
 // docs/accuracy.md). Measured on the naive variants, both fail: without the flux ratio
 // (D = |t_z|, a flat-water light field under waves) the RMSE is 17.5% and the mean 6.9% high;
 // with one unsplit piece per volume (the tetrahedra's affine map over the whole length, which
