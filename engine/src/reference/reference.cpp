@@ -531,6 +531,11 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
     const Rgb iq = surfaceRadiance(m_, v_, m_.surface->normal(q[0], q[1]));
     for (int k = 0; k < 3; ++k) out.surface[k] = iq[k] * std::exp(-o.c[k] * len);
   }
+  // The shafts live in the illumination volumes, which begin at the surface *mesh* (the triangle
+  // S_k at s = 0), exactly as on the GPU: their integral is cut only by max_distance, and where
+  // the analytic surface dips below the mesh the light between the two still counts
+  // (docs/conventions.md). The ambient and surface terms above use the analytic surface.
+  const double shaftLen = sc.render.maxDistance;
   if (!(len > 0.0) || m_.bvh.empty()) return out;
 
   // Ray frame for the side patches.
@@ -546,11 +551,11 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
     origin[a] = so[a];
     inv[a] = 1.0 / sd[a];
   }
-  m_.bvh.query(origin, inv, len, candidates_);
+  m_.bvh.query(origin, inv, shaftLen, candidates_);
 
   pieces_.clear();
   panels_.clear();
-  for (uint32_t c : candidates_) addChunk(c, len);
+  for (uint32_t c : candidates_) addChunk(c, shaftLen);
   if (panels_.empty()) return out;
 
   // First pass: one G7-K15 per panel, unweighted.
