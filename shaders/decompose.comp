@@ -53,7 +53,6 @@ vec3 tetP0;   // affine map of volume coordinates: C(x) = tetC0 + tetG (x - tetP
 vec3 tetC0;
 mat3 tetG;
 
-float faceArea[kMaxFaces];
 float faceScale[kMaxFaces];
 
 // Regions smaller than this fraction of a pixel are dropped: they are slivers of rounding (faces
@@ -349,7 +348,6 @@ void processTet(vec3 P[4], vec3 C[4]) {
     if (!(facePlane[fi] < 0.0)) continue;  // front faces have the eye on their outer side
     vec2 pf[kMaxPoly];
     int nf = projectFace(fi, pf);
-    faceArea[fi] = signedArea(pf, nf);
     faceScale[fi] = 0.0;
     for (int k = 0; k < nf; ++k) faceScale[fi] = max(faceScale[fi], max(abs(pf[k].x - pf[0].x), abs(pf[k].y - pf[0].y)));
     bool eyeEntry = faceIsCap[fi] && eyeInside;
