@@ -8,11 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "closed_form.h"
-#include "lightshafts/reference.h"
 #include "gpu_fixture.h"
 #include "image_stats.h"
 
@@ -118,33 +115,5 @@ TEST_F(GpuTest, FlatWaterAlongRefractionVector) {
   EXPECT_LE(st.max, 5e-2) << st.describe();
 }
 
-}  // namespace
-}  // namespace lightshafts::testing
-
-namespace lightshafts::testing {
-namespace {
-// Debug aid: LIGHTSHAFTS_DEBUG_FLAT=<case index> prints a coarse map of rendered / expected.
-TEST_F(GpuTest, DebugRatioMap) {
-  const char* env = std::getenv("LIGHTSHAFTS_DEBUG_FLAT");
-  if (!env) GTEST_SKIP() << "set LIGHTSHAFTS_DEBUG_FLAT=<case index> to print a ratio map";
-  Scene scene = flatScene(kCases[std::atoi(env)]);
-  if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_MAXD")) scene.render.maxDistance = std::atof(g);
-  if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_GRID")) scene.surface.resolution = std::atoi(g);
-  if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_SIZE")) scene.surface.size = std::atof(g);
-  if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_CX")) scene.surface.center[0] = std::atof(g);
-  if (const char* g = std::getenv("LIGHTSHAFTS_DEBUG_CY")) scene.surface.center[1] = std::atof(g);
-  const ImageRgb e = std::getenv("LIGHTSHAFTS_DEBUG_REF") ? renderReference(scene).image : flatWaterImage(scene);
-  const HeadlessContext::Frame fr = renderGpu(scene);
-  const ImageRgb& g = fr.image;
-  std::printf("triangles %u capacity %u attempts %d kept %u of %u\n", fr.stats.trianglesNeeded, fr.stats.triangleCapacity, fr.attempts, fr.stats.volumesKept, fr.stats.volumes);
-  for (uint32_t y = 0; y < e.height; y += 4) {
-    std::string line;
-    for (uint32_t x = 0; x < e.width; x += 2) {
-      const double r = e.at(x, y)[1] > 0 ? g.at(x, y)[1] / e.at(x, y)[1] : -1;
-      line += r < 0 ? ' ' : r < 0.05 ? '0' : r < 0.5 ? '-' : r < 0.95 ? '~' : r < 1.05 ? '.' : r < 1.5 ? '+' : '#';
-    }
-    std::printf("%s\n", line.c_str());
-  }
-}
 }  // namespace
 }  // namespace lightshafts::testing

@@ -11,10 +11,7 @@ namespace lightshafts::testing {
 namespace {
 
 TEST_F(GpuTest, SurfacePassMatchesCpuSurfaceModel) {
-  Scene s = defaultScene();
-  s.camera.width = 32;
-  s.camera.height = 24;
-  s.surface.resolution = 48;
+  Scene s = smallDefaultScene(32, 24, 48);
   s.surface.time = 3.7;  // moving waves: the phase advance omega t must agree too
   s.sun.zenithDeg = 70;  // some facets face away from the sun at this angle and steepness
   s.surface.waves.push_back({0.2, 1.0, 120, 30});

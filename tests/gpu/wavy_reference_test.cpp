@@ -15,10 +15,7 @@ namespace lightshafts::testing {
 namespace {
 
 TEST_F(GpuTest, WavySceneMatchesReference) {
-  Scene s = defaultScene();
-  s.camera.width = 96;
-  s.camera.height = 64;
-  s.surface.resolution = 32;
+  const Scene s = smallDefaultScene(96, 64, 32);
   const ImageRgb gpu = renderGpu(s).image;
   ReferenceOptions ro;
   ro.relativeTolerance = 1e-3;

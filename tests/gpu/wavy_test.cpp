@@ -9,13 +9,7 @@
 namespace lightshafts::testing {
 namespace {
 
-Scene smallWavy() {
-  Scene s = defaultScene();
-  s.camera.width = 96;
-  s.camera.height = 64;
-  s.surface.resolution = 32;
-  return s;
-}
+Scene smallWavy() { return smallDefaultScene(96, 64, 32); }
 
 TEST_F(GpuTest, WavySceneIsFiniteAndNonNegative) {
   const HeadlessContext::Frame f = renderGpu(smallWavy());

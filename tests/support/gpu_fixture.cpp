@@ -13,6 +13,14 @@ HeadlessContext& sharedContext() {
   return *ctx;
 }
 
+Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution) {
+  Scene s = defaultScene();
+  s.camera.width = width;
+  s.camera.height = height;
+  s.surface.resolution = resolution;
+  return s;
+}
+
 HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight) {
   HeadlessContext& ctx = sharedContext();
   auto renderer = Renderer::create(ctx.deviceInfo(framesInFlight));

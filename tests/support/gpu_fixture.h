@@ -14,6 +14,9 @@ namespace lightshafts::testing {
 
 HeadlessContext& sharedContext();
 
+// The built-in default scene at a test-sized image and grid.
+Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution);
+
 // Renders with a fresh renderer through the public API; fails the test on any error.
 HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight = 1);
 
