@@ -3,6 +3,7 @@
 // Snell's window, total internal reflection outside it), added to the shafts (docs/conventions.md).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#include "depth.glsl"
 
 layout(constant_id = kSpecHasSky) const bool kHasSurfaceTerm = true;
 layout(constant_id = kSpecHasAmbient) const bool kHasAmbient = true;
@@ -48,7 +49,7 @@ void main() {
   vec3 d = pixelRay(gl_FragCoord.xy);
   vec3 v = normalize(d);
   vec3 e = frame.eye.xyz;
-  float maxL = frame.up.w;
+  float maxL = min(frame.up.w, hostViewDepth(gl_FragCoord.xy) * length(d));  // host geometry ends the ray
   vec3 c = frame.extinction.rgb, b = frame.scattering.rgb;
   float hit = kHasSurfaceTerm ? surfaceHit(e, v, maxL) : -1.0;
   float L = hit >= 0.0 ? hit : maxL;

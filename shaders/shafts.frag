@@ -5,10 +5,11 @@
 // and the segment integral is taken in closed form (linear x exponential) or by Gauss-Legendre.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#include "depth.glsl"
 
 layout(constant_id = kSpecQuadrature) const uint kQuadrature = 0u;
 layout(constant_id = kSpecPhase) const uint kPhase = 1u;
-layout(constant_id = kSpecTrivial) const bool kTrivial = false;
+layout(constant_id = kSpecTrivial) const bool kTrivial = false;  // bench: shading-cost floor
 
 layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };
 
@@ -79,7 +80,9 @@ void main() {
   }
   float lout = 1.0 / vExit.w;
   vec3 cout = vExit.xyz * lout;
-  float lend = frame.up.w / gRayScale;  // max render distance
+  // The ray ends at the max render distance or at the host's geometry (lambda is the view depth,
+  // since d . forward = 1), whichever is nearer.
+  float lend = min(frame.up.w / gRayScale, hostViewDepth(gl_FragCoord.xy));
   if (!(lout > lin) || !(lin < lend)) discard;
   if (lout > lend) {
     cout = mix(cin, cout, (lend - lin) / (lout - lin));

@@ -2,6 +2,7 @@
 #include "lightshafts/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -52,6 +53,12 @@ struct Renderer::Impl {
   std::unique_ptr<passes::DecomposePass> decomposePass;
   std::shared_ptr<passes::ShaftsPass> shaftsPass;
   std::shared_ptr<passes::CompositePass> compositePass;
+  bool trivialShading = false;
+
+  // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
+  gpu::Image dummyDepth;
+  bool dummyDepthReady = false;
+  gpu::OwnedSampler depthSampler;
 
   struct Slot {
     gpu::Buffer uniforms;
@@ -60,6 +67,11 @@ struct Renderer::Impl {
     uint64_t boundVersion = ~0ull;
     bool recorded = false;
     uint32_t capacity = 0;
+    VkImageView boundDepth = VK_NULL_HANDLE;
+    VkImageLayout boundDepthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    gpu::OwnedQueryPool statistics;  // shafts pass: vertex, clipping, fragment invocations
+    bool statisticsRecorded = false;
+    double cpuRecordMs = 0;
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -87,8 +99,10 @@ struct Renderer::Impl {
   void init();
   void applyScene(const Scene& s);
   void ensureVertexCapacity(uint32_t triangles);
-  void writeUniforms(Slot& slot, uint32_t width, uint32_t height) const;
+  void writeUniforms(Slot& slot, uint32_t width, uint32_t height, const DepthTarget* depth) const;
   void bindSlot(Slot& slot);
+  void bindDepth(Slot& slot, VkImageView view, VkImageLayout layout);
+  void ensureVariants(bool depth);
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
 };
 
@@ -130,14 +144,15 @@ void Renderer::Impl::init() {
 
   // One binding set shared by the passes (interface.h bindings).
   constexpr VkShaderStageFlags kAll = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-  VkDescriptorSetLayoutBinding b[5]{};
+  VkDescriptorSetLayoutBinding b[6]{};
   b[0] = {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kAll, nullptr};
   b[1] = {gpu::kBindingSurface, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, kAll, nullptr};
   b[2] = {gpu::kBindingCounts, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   b[3] = {gpu::kBindingVertices, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr};
   b[4] = {gpu::kBindingCounters, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  b[5] = {gpu::kBindingDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  lci.bindingCount = 5;
+  lci.bindingCount = 6;
   lci.pBindings = b;
   VkDescriptorSetLayout sl;
   gpu::check(fn.vkCreateDescriptorSetLayout(info.device, &lci, info.allocator, &sl), "vkCreateDescriptorSetLayout");
@@ -150,10 +165,12 @@ void Renderer::Impl::init() {
   pipelineLayout = gpu::OwnedPipelineLayout(dev, pl);
 
   const uint32_t n = info.framesInFlight;
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 * n}};
+  VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 * n},
+                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, n}};
   VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   pci.maxSets = n;
-  pci.poolSizeCount = 2;
+  pci.poolSizeCount = 3;
   pci.pPoolSizes = sizes;
   VkDescriptorPool p;
   gpu::check(fn.vkCreateDescriptorPool(info.device, &pci, info.allocator, &p), "vkCreateDescriptorPool");
@@ -172,6 +189,34 @@ void Renderer::Impl::init() {
     ai.descriptorSetCount = 1;
     ai.pSetLayouts = &sl;
     gpu::check(fn.vkAllocateDescriptorSets(info.device, &ai, &s.set), "vkAllocateDescriptorSets");
+    if (info.pipelineStatistics) {
+      VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      qci.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
+      qci.queryCount = 1;
+      qci.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_VERTEX_SHADER_INVOCATIONS_BIT |
+                               VK_QUERY_PIPELINE_STATISTIC_CLIPPING_PRIMITIVES_BIT |
+                               VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
+      VkQueryPool qp;
+      gpu::check(fn.vkCreateQueryPool(info.device, &qci, info.allocator, &qp), "vkCreateQueryPool (pipeline statistics)");
+      s.statistics = gpu::OwnedQueryPool(dev, qp);
+    }
+  }
+  dummyDepth = gpu::Image(dev, 1, 1, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT,
+                          "placeholder depth");
+  VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
+  sci.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  VkSampler smp;
+  gpu::check(fn.vkCreateSampler(info.device, &sci, info.allocator, &smp), "vkCreateSampler");
+  depthSampler = gpu::OwnedSampler(dev, smp);
+  if (info.depthFormat != VK_FORMAT_UNDEFINED) {
+    VkFormatProperties dfp;
+    fn.vkGetPhysicalDeviceFormatProperties(info.physicalDevice, info.depthFormat, &dfp);
+    if (!(dfp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT))
+      throw gpu::VulkanError("depth format " + std::to_string(int(info.depthFormat)) + " cannot be sampled on " + deviceName +
+                                 " (VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT)",
+                             VK_ERROR_FORMAT_NOT_SUPPORTED);
   }
   if (timestamps) timer = gpu::GpuTimer(dev, n, props.limits.timestampPeriod, qf[info.queueFamilyIndex].timestampValidBits);
 
@@ -207,9 +252,20 @@ void Renderer::Impl::applyScene(const Scene& s) {
     ++version;
     if (!vertices) ensureVertexCapacity(volumes * kTrianglesPerVolumeGuess);
   }
+  scene = s;
+  hasScene = true;
+  ensureVariants(compositePass ? compositePass->variant().depth : false);
+}
+
+// Pipelines are specialised on the scene's shading needs and on whether a host depth is bound
+// (model only what the frame requires); a change rebuilds them, the old ones are retired.
+void Renderer::Impl::ensureVariants(bool depth) {
+  const Scene& s = scene;
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;
   sv.phase = s.water.phase == PhaseModel::Isotropic ? 0 : 1;
+  sv.trivial = trivialShading;
+  sv.depth = depth;
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
     shaftsPass = std::make_shared<passes::ShaftsPass>(passCtx, info.colorFormat, sv);
@@ -218,15 +274,14 @@ void Renderer::Impl::applyScene(const Scene& s) {
   passes::CompositeVariant cv;
   cv.ambient = positive(s.water.ambient);
   cv.surfaceTerm = positive(s.sky.radiance) || cv.ambient;
+  cv.depth = depth;
   if (!compositePass || !(compositePass->variant() == cv)) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);
   }
-  scene = s;
-  hasScene = true;
 }
 
-void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height) const {
+void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height, const DepthTarget* depth) const {
   gpu::FrameUniforms u{};
   const Camera& cam = scene.camera;
   const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1], cam.lookAt[2] - cam.position[2]});
@@ -253,6 +308,15 @@ void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height) 
   u.counts = {sf.resolution, uint32_t(sf.waves.size()), 2 * (sf.resolution - 1) * (sf.resolution - 1), capacity};
   u.options = {std::max<uint32_t>(scene.render.segments, 1), scene.render.splitFoci ? 1u : 0u, 0u, 0u};
   u.tuning = {float(scene.render.shapeTolerance), float(scene.render.focusTolerance), 0.0f, 0.0f};
+  if (depth) {
+    // Host depth d -> view depth z = b / (d - a) (renderer.h: DepthTarget).
+    const double n = depth->zNear, f = depth->zFar;
+    double a = f > 0.0 ? f / (f - n) : 1.0, b = f > 0.0 ? -f * n / (f - n) : -n;
+    if (depth->reversed) a = 1.0 - a, b = -b;
+    u.tuning.z = float(a);
+    u.tuning.w = float(b);
+    u.options.z = depth->reversed ? 2u : 1u;
+  }
   for (size_t i = 0; i < sf.waves.size() && i < gpu::kMaxWaves; ++i) {
     const Wave& w = sf.waves[i];
     const double k = 2.0 * kPi / w.wavelength;
@@ -265,12 +329,13 @@ void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height) 
 
 void Renderer::Impl::bindSlot(Slot& slot) {
   if (slot.boundVersion == version) return;
+  VkDescriptorImageInfo ii{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkDescriptorBufferInfo bi[5] = {{slot.uniforms.handle(), 0, VK_WHOLE_SIZE},
                                   {surface->handle(), 0, VK_WHOLE_SIZE},
                                   {counts->handle(), 0, VK_WHOLE_SIZE},
                                   {vertices->handle(), 0, VK_WHOLE_SIZE},
                                   {slot.counters.handle(), 0, VK_WHOLE_SIZE}};
-  VkWriteDescriptorSet w[5]{};
+  VkWriteDescriptorSet w[6]{};
   for (uint32_t i = 0; i < 5; ++i) {
     w[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w[i].dstSet = slot.set;
@@ -279,8 +344,30 @@ void Renderer::Impl::bindSlot(Slot& slot) {
     w[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     w[i].pBufferInfo = &bi[i];
   }
-  fn.vkUpdateDescriptorSets(info.device, 5, w, 0, nullptr);
+  w[5] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w[5].dstSet = slot.set;
+  w[5].dstBinding = gpu::kBindingDepth;
+  w[5].descriptorCount = 1;
+  w[5].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w[5].pImageInfo = &ii;
+  fn.vkUpdateDescriptorSets(info.device, 6, w, 0, nullptr);
   slot.boundVersion = version;
+  slot.boundDepth = dummyDepth.view();
+  slot.boundDepthLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+}
+
+void Renderer::Impl::bindDepth(Slot& slot, VkImageView view, VkImageLayout layout) {
+  if (slot.boundDepth == view && slot.boundDepthLayout == layout) return;
+  VkDescriptorImageInfo ii{depthSampler.get(), view, layout};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = slot.set;
+  w.dstBinding = gpu::kBindingDepth;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w.pImageInfo = &ii;
+  fn.vkUpdateDescriptorSets(info.device, 1, &w, 0, nullptr);
+  slot.boundDepth = view;
+  slot.boundDepthLayout = layout;
 }
 
 void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) {
@@ -291,12 +378,48 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   const FrameTarget& target = frame.color;
   if (!target.image || !target.view || target.width == 0 || target.height == 0)
     throw gpu::VulkanError("frame target has no image, view or extent", VK_ERROR_INITIALIZATION_FAILED);
+  const DepthTarget* depth = frame.depth;
+  VkImageLayout depthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkImageAspectFlags depthAspect = VK_IMAGE_ASPECT_DEPTH_BIT;
+  if (depth) {
+    if (info.depthFormat == VK_FORMAT_UNDEFINED)
+      throw gpu::VulkanError("frame.depth given but DeviceInfo::depthFormat is VK_FORMAT_UNDEFINED", VK_ERROR_INITIALIZATION_FAILED);
+    if (!depth->image || !depth->view) throw gpu::VulkanError("frame.depth has no image or view", VK_ERROR_INITIALIZATION_FAILED);
+    if (!(depth->zNear > 0.0f) || !(depth->zFar == 0.0f || depth->zFar > depth->zNear))
+      throw gpu::VulkanError("frame.depth: need zNear > 0 and zFar > zNear (or 0 for an infinite far plane)",
+                             VK_ERROR_INITIALIZATION_FAILED);
+    const bool stencil = info.depthFormat == VK_FORMAT_D24_UNORM_S8_UINT || info.depthFormat == VK_FORMAT_D32_SFLOAT_S8_UINT ||
+                         info.depthFormat == VK_FORMAT_D16_UNORM_S8_UINT;
+    if (stencil) depthAspect |= VK_IMAGE_ASPECT_STENCIL_BIT;
+    switch (depth->layout) {
+      case VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL:
+        depthLayout = VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL;
+        break;
+      case VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL:
+        depthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+        break;
+      case VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL:
+      case VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL:
+      case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL:
+      case VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL:
+        depthLayout = depth->layout;
+        break;
+      default:
+        throw gpu::VulkanError("frame.depth.layout " + std::to_string(int(depth->layout)) +
+                                   " cannot be sampled (renderer.h: DepthTarget lists the layouts)",
+                               VK_ERROR_INITIALIZATION_FAILED);
+    }
+  }
+  const auto cpuStart = std::chrono::steady_clock::now();
   ++frameCounter;
   collectRetired();
   if (pendingCapacity > capacity) ensureVertexCapacity(pendingCapacity);
+  ensureVariants(depth != nullptr);
   Slot& slot = slots[frame.slot];
-  writeUniforms(slot, target.width, target.height);
+  writeUniforms(slot, target.width, target.height, depth);
   bindSlot(slot);
+  if (depth) bindDepth(slot, depth->view, depthLayout);
+  else bindDepth(slot, dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
   slot.recorded = true;
   slot.capacity = capacity;
 
@@ -324,6 +447,18 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   dep.memoryBarrierCount = 1;
   dep.pMemoryBarriers = &war;
   fn.vkCmdPipelineBarrier2(cmd, &dep);
+  if (!dummyDepthReady) {  // once: the placeholder's layout for sampling (never read)
+    VkImageMemoryBarrier2 ib{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    ib.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    ib.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    ib.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    ib.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    ib.image = dummyDepth.handle();
+    ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
+    dummyDepthReady = true;
+  }
 
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Surface);
   surfacePass->record(cmd, fb);
@@ -345,7 +480,22 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   toAttachment.srcQueueFamilyIndex = toAttachment.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   toAttachment.image = target.image;
   toAttachment.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  gpu::cmdBarriers(dev, cmd, nullptr, 0, &toAttachment, 1);
+  // Host depth: its last writes -> fragment-shader reads (and to a read-only layout if needed).
+  VkImageMemoryBarrier2 depthIn{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+  if (depth) {
+    depthIn.srcStageMask = depth->lastStage;
+    depthIn.srcAccessMask = depth->lastAccess;
+    depthIn.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    depthIn.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    depthIn.oldLayout = depth->layout;
+    depthIn.newLayout = depthLayout;
+    depthIn.srcQueueFamilyIndex = depthIn.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    depthIn.image = depth->image;
+    depthIn.subresourceRange = {depthAspect, 0, 1, 0, 1};
+  }
+  const VkImageMemoryBarrier2 inBarriers[2] = {toAttachment, depthIn};
+  gpu::cmdBarriers(dev, cmd, nullptr, 0, inBarriers, depth ? 2 : 1);
+  if (slot.statistics) fn.vkCmdResetQueryPool(cmd, slot.statistics.get(), 0, 1);
 
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
   color.imageView = target.view;
@@ -363,7 +513,10 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   fn.vkCmdSetViewport(cmd, 0, 1, &vp);
   fn.vkCmdSetScissor(cmd, 0, 1, &sc);
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Raster);
+  if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
   shaftsPass->record(cmd, fb);
+  if (slot.statistics) fn.vkCmdEndQuery(cmd, slot.statistics.get(), 0);
+  slot.statisticsRecorded = bool(slot.statistics);
   if (timestamps) {
     timer.end(cmd, frame.slot, gpu::GpuTimer::Raster);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Composite);
@@ -372,6 +525,10 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Composite);
   fn.vkCmdEndRendering(cmd);
 
+  // Give the host its images back in the layouts it gave them, ordered before its next use (the
+  // stages/accesses it named as last).
+  VkImageMemoryBarrier2 outBarriers[2];
+  uint32_t outCount = 0;
   if (target.layout != VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL && target.layout != VK_IMAGE_LAYOUT_UNDEFINED) {
     VkImageMemoryBarrier2 back = toAttachment;
     back.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
@@ -380,9 +537,21 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     back.dstAccessMask = target.lastAccess;
     back.oldLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     back.newLayout = target.layout;
-    gpu::cmdBarriers(dev, cmd, nullptr, 0, &back, 1);
+    outBarriers[outCount++] = back;
   }
+  if (depth && depthLayout != depth->layout) {
+    VkImageMemoryBarrier2 back = depthIn;
+    back.srcStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    back.srcAccessMask = VK_ACCESS_2_NONE;  // reads only: an execution dependency suffices
+    back.dstStageMask = depth->lastStage;
+    back.dstAccessMask = depth->lastAccess;
+    back.oldLayout = depthLayout;
+    back.newLayout = depth->layout;
+    outBarriers[outCount++] = back;
+  }
+  if (outCount) gpu::cmdBarriers(dev, cmd, nullptr, 0, outBarriers, outCount);
   if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Frame);
+  slot.cpuRecordMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
 }
 
 // ---- public API -------------------------------------------------------------------------------
@@ -423,6 +592,11 @@ Status Renderer::setScene(const Scene& scene) {
   return guarded([&] { impl_->applyScene(scene); });
 }
 
+Status Renderer::setTrivialShading(bool trivial) {
+  impl_->trivialShading = trivial;
+  return Status::success();
+}
+
 Status Renderer::record(VkCommandBuffer cmd, const FrameInputs& frame) {
   return guarded([&] { impl_->recordFrame(cmd, frame); });
 }
@@ -440,6 +614,18 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
   st.overflow = c.trianglesNeeded > slot.capacity;
+  st.cpuRecordMs = slot.cpuRecordMs;
+  if (slot.statisticsRecorded) {
+    uint64_t q[4] = {};  // vertex, clipping primitives, fragment (bit order), availability
+    const VkResult r = impl_->fn.vkGetQueryPoolResults(impl_->info.device, slot.statistics.get(), 0, 1, sizeof(q), q, sizeof(q),
+                                                       VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WITH_AVAILABILITY_BIT);
+    if (r == VK_SUCCESS && q[3]) {
+      st.pipelineStatisticsValid = true;
+      st.verticesShaded = q[0];
+      st.primitivesRasterised = q[1];
+      st.fragmentsShaded = q[2];
+    }
+  }
   if (st.overflow) {
     impl_->pendingCapacity = std::max(impl_->pendingCapacity, uint32_t(std::min<uint64_t>(uint64_t(c.trianglesNeeded) * 5 / 4, ~0u)));
     if (impl_->info.diagnostics)

@@ -75,8 +75,8 @@ struct FrameUniforms {
   vec4 viewport;     // width, height, 1/width, 1/height [pixels]
   vec4 surface;      // size [m], center x, center y, grid step [m]
   uvec4 counts;      // N (vertices per side), wave count, volume count, triangle capacity
-  uvec4 options;     // minimum pieces per volume, split foci (0/1), unused, 0 (opaque loop bound)
-  vec4 tuning;       // shape tolerance, focus tolerance, unused, unused (render.* of the scene)
+  uvec4 options;     // minimum pieces per volume, split foci (0/1), host depth (0 none, 1 standard, 2 reversed), 0 (opaque loop bound)
+  vec4 tuning;       // shape tolerance, focus tolerance (render.* of the scene); host depth d = z + w / view depth
   vec4 waves[kMaxWaves];  // amplitude [m], k [rad/m], direction [rad], phase incl. omega t [rad]
 };
 

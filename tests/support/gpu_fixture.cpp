@@ -21,13 +21,13 @@ Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution) {
   return s;
 }
 
-HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight) {
+HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight, const HostDepth* depth) {
   HeadlessContext& ctx = sharedContext();
   auto renderer = Renderer::create(ctx.deviceInfo(framesInFlight));
   if (!renderer) throw std::runtime_error(renderer.error().message);
   Status s = renderer.value()->setScene(scene);
   if (!s) throw std::runtime_error(s.error().message);
-  return ctx.render(*renderer.value(), scene.camera.width, scene.camera.height);
+  return ctx.render(*renderer.value(), scene.camera.width, scene.camera.height, depth);
 }
 
 void GpuTest::SetUp() {

@@ -18,7 +18,8 @@ HeadlessContext& sharedContext();
 Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution);
 
 // Renders with a fresh renderer through the public API; fails the test on any error.
-HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight = 1);
+// With `depth`, the frame is cut at that host depth buffer.
+HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight = 1, const HostDepth* depth = nullptr);
 
 // Test fixture: records the validation count at SetUp and asserts it unchanged at TearDown.
 class GpuTest : public ::testing::Test {

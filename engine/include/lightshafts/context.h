@@ -21,6 +21,17 @@ struct ContextOptions {
   bool synchronizationValidation = false;// also enabled by LIGHTSHAFTS_VALIDATION=sync
   std::string device;                    // substring of the device name or an index; also LIGHTSHAFTS_DEVICE
   bool quiet = false;                    // do not print validation messages to stderr
+  // Accumulation target of render(): VK_FORMAT_R32G32B32A32_SFLOAT (default) or
+  // VK_FORMAT_R16G16B16A16_SFLOAT (half precision; a speed/accuracy knob of the bench).
+  VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+};
+
+// A depth buffer for render(), as a host engine would have drawn it (renderer.h: DepthTarget):
+// `values` holds width x height depths in [0, 1] (row 0 at the top), uploaded into a D32_SFLOAT image.
+struct HostDepth {
+  std::vector<float> values;
+  float zNear = 0.1f, zFar = 0.0f;
+  bool reversed = false;
 };
 
 class HeadlessContext {
@@ -31,7 +42,9 @@ class HeadlessContext {
   HeadlessContext(const HeadlessContext&) = delete;
   HeadlessContext& operator=(const HeadlessContext&) = delete;
 
-  DeviceInfo deviceInfo(uint32_t framesInFlight = 1) const;  // colour format RGBA32F
+  // Colour format: ContextOptions::colorFormat; depth format D32_SFLOAT; pipeline statistics on
+  // where the device has them.
+  DeviceInfo deviceInfo(uint32_t framesInFlight = 1) const;
   const std::string& deviceName() const;
   std::string driverInfo() const;
   bool validationEnabled() const;
@@ -46,7 +59,8 @@ class HeadlessContext {
   };
   // Renders the renderer's current scene into a fresh float target (cleared to 0) and reads it back.
   // Re-renders when the sub-volume buffer overflowed (the renderer grows it). Throws on failure.
-  Frame render(Renderer& renderer, uint32_t width, uint32_t height);
+  // With `depth`, the frame is cut at that host depth (renderer.h: FrameInputs::depth).
+  Frame render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth = nullptr);
   // Reads back the renderer's GPU surface buffer (after render()): 12 floats per grid vertex.
   std::vector<float> readSurface(const Renderer& renderer);
 

@@ -8,7 +8,12 @@
 //   record(cmd, frame)  records compute passes, barriers on the renderer's own resources and one
 //                       additive dynamic-rendering scope on the host's colour target into `cmd`.
 //                       Never submits, never waits. frame.slot in [0, framesInFlight) must not be
-//                       in flight on the GPU (the host's usual frame-slot fence wait).
+//                       in flight on the GPU (the host's usual frame-slot fence wait). With
+//                       frame.depth the host's depth image is sampled (not attached): every view
+//                       segment is cut at the scene depth. Host images are left in the layouts given.
+//   resize              nothing to call: each record() takes the extent (and so the aspect ratio)
+//                       from its target; the scene camera's width/height matter to the tools only.
+//                       Target images and views may change from one frame to the next.
 //   readStats(slot)     after the GPU finished the command buffer recorded for `slot`: per-pass
 //                       GPU times and counters of that frame.
 //   destroy (dtor)      the device must be idle with respect to everything recorded.
@@ -37,6 +42,8 @@ struct DeviceInfo {
   VkPipelineCache pipelineCache = VK_NULL_HANDLE;           // optional
   uint32_t framesInFlight = 2;                     // 1..8: frame slots whose resources may be in flight at once
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;     // host colour target; must support blending
+  VkFormat depthFormat = VK_FORMAT_UNDEFINED;               // host depth target (sampled), if any frame passes one
+  bool pipelineStatistics = false;  // the device was created with pipelineStatisticsQuery: count fragments
   std::function<void(const std::string&)> diagnostics;      // optional: warnings (e.g. buffer growth)
 };
 
@@ -46,11 +53,31 @@ struct FrameTarget {
   VkImageLayout layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;  // current layout; restored after
   VkPipelineStageFlags2 lastStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;  // last writer/reader
   VkAccessFlags2 lastAccess = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-  uint32_t width = 0, height = 0;          // must equal the scene camera's width/height
+  uint32_t width = 0, height = 0;          // any extent; the aspect ratio is width / height
+};
+
+// The host's depth buffer, produced with the scene camera (same eye, view direction, field of view)
+// and a standard Vulkan perspective projection with depth in [0, 1]:
+//   d = f/(f-n) - f n / ((f-n) z)   (reversed: 1 - that; zFar = 0: infinite far plane)
+// where z is the view depth along the camera's forward axis. The renderer cuts each view segment at
+// that depth (not a depth test: the light in front of the object is kept). Pixels at the clear value
+// (d = 1, reversed 0) do not cut. Its layout must allow sampling: DEPTH_READ_ONLY_OPTIMAL,
+// DEPTH_STENCIL_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL or DEPTH_ATTACHMENT_OPTIMAL /
+// DEPTH_STENCIL_ATTACHMENT_OPTIMAL (transitioned to read-only and back); usage must include SAMPLED.
+struct DepthTarget {
+  VkImage image = VK_NULL_HANDLE;  // format DeviceInfo::depthFormat, same extent as the colour target
+  VkImageView view = VK_NULL_HANDLE;  // depth aspect only
+  VkImageLayout layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  VkPipelineStageFlags2 lastStage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+  VkAccessFlags2 lastAccess = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  float zNear = 0.1f;  // [m] of the host's projection
+  float zFar = 0.0f;   // [m]; 0 = infinite
+  bool reversed = false;
 };
 
 struct FrameInputs {
   FrameTarget color;
+  const DepthTarget* depth = nullptr;  // optional: shafts stop at the host's opaque geometry
   uint32_t slot = 0;  // frame slot in [0, framesInFlight)
 };
 
@@ -61,6 +88,11 @@ struct PassTimes {  // GPU time [ms] from timestamp queries
 struct FrameStats {
   bool valid = false;           // false if the slot never recorded a frame
   PassTimes gpu;
+  double cpuRecordMs = 0;       // CPU time spent in record() for this frame (wall clock)
+  bool pipelineStatisticsValid = false;  // DeviceInfo::pipelineStatistics and results available
+  uint64_t fragmentsShaded = 0;     // shafts pass: fragment shader invocations
+  uint64_t primitivesRasterised = 0;// shafts pass: primitives output by clipping
+  uint64_t verticesShaded = 0;      // shafts pass: vertex shader invocations
   uint32_t volumes = 0;         // illumination volumes (2 (N-1)^2)
   uint32_t volumesKept = 0;     // volumes that emitted geometry (after culling)
   uint32_t trianglesNeeded = 0; // sub-volume screen triangles the decomposition produced
@@ -77,6 +109,9 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   Status setScene(const Scene& scene);
+  // Benchmark mode: shade the shafts with a constant-colour fragment shader (same geometry, same
+  // rasterisation), the lower bound on the shafts pass's cost on a given rasteriser. Off by default.
+  Status setTrivialShading(bool trivial);
   Status record(VkCommandBuffer cmd, const FrameInputs& frame);
   Result<FrameStats> readStats(uint32_t slot);
   const std::string& deviceName() const;

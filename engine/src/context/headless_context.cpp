@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -47,7 +48,30 @@ namespace {
   X(vkDeviceWaitIdle)                  \
   X(vkCmdClearColorImage)              \
   X(vkCmdCopyImageToBuffer)            \
+  X(vkCmdCopyBufferToImage)            \
   X(vkCmdPipelineBarrier2)
+
+// IEEE 754 binary16 -> float (the readback of a half-precision target).
+float halfToFloat(uint16_t h) {
+  const uint32_t sign = uint32_t(h & 0x8000u) << 16, exp = (h >> 10) & 0x1fu, man = h & 0x3ffu;
+  uint32_t bits;
+  if (exp == 0) {
+    if (man == 0) {
+      bits = sign;
+    } else {  // subnormal: value = man * 2^-24
+      float f = std::ldexp(float(man), -24);
+      std::memcpy(&bits, &f, 4);
+      bits |= sign;
+    }
+  } else if (exp == 31) {
+    bits = sign | 0x7f800000u | (man << 13);
+  } else {
+    bits = sign | ((exp + 112u) << 23) | (man << 13);
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
 
 bool envFlag(const char* name, const char* value = nullptr) {
   const char* v = std::getenv(name);
@@ -80,6 +104,8 @@ struct HeadlessContext::Impl {
   std::string driver;
   bool validation = false;
   bool quiet = false;
+  bool pipelineStatistics = false;
+  VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
   std::atomic<uint32_t> errors{0};
   mutable std::mutex messageMutex;
   std::string lastMessage;
@@ -114,6 +140,9 @@ struct HeadlessContext::Impl {
 
   void create(const ContextOptions& opt) {
     quiet = opt.quiet;
+    colorFormat = opt.colorFormat;
+    if (colorFormat != VK_FORMAT_R32G32B32A32_SFLOAT && colorFormat != VK_FORMAT_R16G16B16A16_SFLOAT)
+      throw std::runtime_error("ContextOptions::colorFormat must be R32G32B32A32_SFLOAT or R16G16B16A16_SFLOAT");
     library = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
     if (!library) throw std::runtime_error("cannot load the Vulkan loader libvulkan.so.1 (install libvulkan1 and mesa-vulkan-drivers)");
     gipa = reinterpret_cast<PFN_vkGetInstanceProcAddr>(dlsym(library, "vkGetInstanceProcAddr"));
@@ -233,6 +262,7 @@ struct HeadlessContext::Impl {
     f13.synchronization2 = VK_TRUE;
     VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f13};
     f2.features.pipelineStatisticsQuery = have.features.pipelineStatisticsQuery;
+    pipelineStatistics = have.features.pipelineStatisticsQuery;
     const float prio = 1.0f;
     VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     qci.queueFamilyIndex = family;
@@ -265,11 +295,15 @@ struct HeadlessContext::Impl {
     gpu::check(vkCreateFence(device, &fci, nullptr, &fence), "vkCreateFence");
   }
 
-  HeadlessContext::Frame renderOnce(Renderer& renderer, uint32_t width, uint32_t height) {
-    gpu::Image target(dev, width, height, VK_FORMAT_R32G32B32A32_SFLOAT,
+  HeadlessContext::Frame renderOnce(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* hostDepth) {
+    if (hostDepth && hostDepth->values.size() != size_t(width) * height)
+      throw std::runtime_error("HostDepth::values has " + std::to_string(hostDepth->values.size()) + " values for a " +
+                               std::to_string(width) + "x" + std::to_string(height) + " frame");
+    const bool half = colorFormat == VK_FORMAT_R16G16B16A16_SFLOAT;
+    gpu::Image target(dev, width, height, colorFormat,
                       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                       VK_IMAGE_ASPECT_COLOR_BIT, "offscreen target");
-    const VkDeviceSize bytes = VkDeviceSize(width) * height * 16;
+    const VkDeviceSize bytes = VkDeviceSize(width) * height * (half ? 8 : 16);
     gpu::Buffer readback(dev, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryKind::HostVisible, "readback");
 
     gpu::check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
@@ -289,6 +323,42 @@ struct HeadlessContext::Impl {
     gpu::cmdBarriers(dev, cmd, nullptr, 0, &b, 1);
     const VkClearColorValue zero{};
     vkCmdClearColorImage(cmd, target.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &range);
+    // Host depth: uploaded, then handed over in DEPTH_ATTACHMENT_OPTIMAL as after a host's depth pass.
+    gpu::Image depthImage;
+    gpu::Buffer depthStaging;
+    DepthTarget depthTarget;
+    if (hostDepth) {
+      depthImage = gpu::Image(dev, width, height, VK_FORMAT_D32_SFLOAT,
+                              VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                              VK_IMAGE_ASPECT_DEPTH_BIT, "host depth");
+      depthStaging = gpu::Buffer(dev, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryKind::HostVisible,
+                                 "host depth upload");
+      std::memcpy(depthStaging.mapped(), hostDepth->values.data(), size_t(width) * height * 4);
+      VkImageMemoryBarrier2 db = b;
+      db.image = depthImage.handle();
+      db.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
+      db.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+      gpu::cmdBarriers(dev, cmd, nullptr, 0, &db, 1);
+      VkBufferImageCopy up{};
+      up.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
+      up.imageExtent = {width, height, 1};
+      vkCmdCopyBufferToImage(cmd, depthStaging.handle(), depthImage.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &up);
+      db.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+      db.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+      db.dstStageMask = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+      db.dstAccessMask = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+      db.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+      db.newLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+      gpu::cmdBarriers(dev, cmd, nullptr, 0, &db, 1);
+      depthTarget.image = depthImage.handle();
+      depthTarget.view = depthImage.view();
+      depthTarget.layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+      depthTarget.lastStage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+      depthTarget.lastAccess = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+      depthTarget.zNear = hostDepth->zNear;
+      depthTarget.zFar = hostDepth->zFar;
+      depthTarget.reversed = hostDepth->reversed;
+    }
 
     // Hand the target to the renderer as a host would: in TRANSFER_DST after a clear; the renderer
     // leaves it in that layout again.
@@ -301,6 +371,7 @@ struct HeadlessContext::Impl {
     in.color.width = width;
     in.color.height = height;
     in.slot = 0;
+    if (hostDepth) in.depth = &depthTarget;
     Status s = renderer.record(cmd, in);
     if (!s) {
       vkEndCommandBuffer(cmd);
@@ -337,9 +408,15 @@ struct HeadlessContext::Impl {
     if (!st) throw std::runtime_error(st.error().message);
     frame.stats = st.value();
     frame.image = ImageRgb(width, height);
-    const float* src = static_cast<const float*>(readback.mapped());
-    for (size_t i = 0; i < size_t(width) * height; ++i)
-      for (int c = 0; c < 3; ++c) frame.image.rgb[i * 3 + c] = src[i * 4 + c];
+    if (half) {
+      const uint16_t* src = static_cast<const uint16_t*>(readback.mapped());
+      for (size_t i = 0; i < size_t(width) * height; ++i)
+        for (int c = 0; c < 3; ++c) frame.image.rgb[i * 3 + c] = halfToFloat(src[i * 4 + c]);
+    } else {
+      const float* src = static_cast<const float*>(readback.mapped());
+      for (size_t i = 0; i < size_t(width) * height; ++i)
+        for (int c = 0; c < 3; ++c) frame.image.rgb[i * 3 + c] = src[i * 4 + c];
+    }
     return frame;
   }
 };
@@ -361,7 +438,9 @@ DeviceInfo HeadlessContext::deviceInfo(uint32_t framesInFlight) const {
   d.queueFamilyIndex = impl_->family;
   d.getInstanceProcAddr = impl_->gipa;
   d.framesInFlight = framesInFlight;
-  d.colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+  d.colorFormat = impl_->colorFormat;
+  d.depthFormat = VK_FORMAT_D32_SFLOAT;
+  d.pipelineStatistics = impl_->pipelineStatistics;
   return d;
 }
 
@@ -399,10 +478,10 @@ std::vector<float> HeadlessContext::readSurface(const Renderer& renderer) {
   return std::vector<float>(p, p + bytes / sizeof(float));
 }
 
-HeadlessContext::Frame HeadlessContext::render(Renderer& renderer, uint32_t width, uint32_t height) {
-  Frame f = impl_->renderOnce(renderer, width, height);
+HeadlessContext::Frame HeadlessContext::render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth) {
+  Frame f = impl_->renderOnce(renderer, width, height, depth);
   for (int attempt = 2; f.stats.overflow && attempt <= 4; ++attempt) {
-    f = impl_->renderOnce(renderer, width, height);
+    f = impl_->renderOnce(renderer, width, height, depth);
     f.attempts = attempt;
   }
   if (f.stats.overflow)

@@ -113,6 +113,7 @@ using OwnedDescriptorSetLayout = Owned<VkDescriptorSetLayout, &VkFunctions::vkDe
 using OwnedDescriptorPool = Owned<VkDescriptorPool, &VkFunctions::vkDestroyDescriptorPool>;
 using OwnedShaderModule = Owned<VkShaderModule, &VkFunctions::vkDestroyShaderModule>;
 using OwnedQueryPool = Owned<VkQueryPool, &VkFunctions::vkDestroyQueryPool>;
+using OwnedSampler = Owned<VkSampler, &VkFunctions::vkDestroySampler>;
 
 // A buffer barrier, synchronization2 style.
 VkBufferMemoryBarrier2 bufferBarrier(VkBuffer buffer, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

@@ -12,7 +12,9 @@ CompositePass::CompositePass(const PassContext& ctx, VkFormat colorFormat, const
   gpu::GraphicsPipelineDesc d;
   d.vertexSpirv = kCompositeVertSpv;
   d.fragmentSpirv = kCompositeFragSpv;
-  d.fragmentSpec = {{gpu::kSpecHasSky, variant.surfaceTerm ? 1u : 0u}, {gpu::kSpecHasAmbient, variant.ambient ? 1u : 0u}};
+  d.fragmentSpec = {{gpu::kSpecHasSky, variant.surfaceTerm ? 1u : 0u},
+                    {gpu::kSpecHasAmbient, variant.ambient ? 1u : 0u},
+                    {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);
 }

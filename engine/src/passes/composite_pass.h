@@ -10,6 +10,7 @@ namespace lightshafts::passes {
 struct CompositeVariant {
   bool surfaceTerm = true;
   bool ambient = true;
+  bool depth = false;  // host depth bound: the ray ends at the scene depth
   bool operator==(const CompositeVariant&) const = default;
 };
 

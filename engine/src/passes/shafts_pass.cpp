@@ -14,7 +14,8 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
   d.fragmentSpirv = kShaftsFragSpv;
   d.fragmentSpec = {{gpu::kSpecQuadrature, variant.quadrature},
                     {gpu::kSpecPhase, variant.phase},
-                    {gpu::kSpecTrivial, variant.trivial ? 1u : 0u}};
+                    {gpu::kSpecTrivial, variant.trivial ? 1u : 0u},
+                    {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);
 }

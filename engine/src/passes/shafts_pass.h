@@ -11,6 +11,7 @@ struct ShaftsVariant {
   uint32_t quadrature = 0;  // 0 closed form, 2 or 4 Gauss points
   uint32_t phase = 1;       // 0 isotropic, 1 Henyey-Greenstein
   bool trivial = false;     // bench: constant-colour fragment shader
+  bool depth = false;       // host depth bound: segments are cut at the scene depth
   bool operator==(const ShaftsVariant&) const = default;
 };
 
