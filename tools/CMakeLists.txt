@@ -19,3 +19,26 @@ endfunction()
 
 lightshafts_tool(lightshafts-render render)
 lightshafts_tool(lightshafts-compare compare)
+
+# lightshafts-bench: the timing harness. Its presets are docs/scenes/*.json, embedded at configure
+# time (an edit of one re-runs the configure step).
+file(GLOB bench_preset_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/scenes/*.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${bench_preset_files})
+set(bench_presets "")
+foreach(f IN LISTS bench_preset_files)
+  get_filename_component(n ${f} NAME_WE)
+  file(READ ${f} txt)
+  string(APPEND bench_presets "    {\"${n}\", R\"lsjson(${txt})lsjson\"},\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/bench/presets_data.h CONTENT
+"// Generated from docs/scenes/*.json by tools/CMakeLists.txt; do not edit.
+#pragma once
+namespace lightshafts::bench {
+struct PresetFile { const char* name; const char* json; };
+inline constexpr PresetFile kPresetFiles[] = {
+${bench_presets}};
+}  // namespace lightshafts::bench
+" @ONLY)
+add_executable(lightshafts-bench bench/main.cpp bench/config.cpp bench/report.cpp)
+target_include_directories(lightshafts-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(lightshafts-bench PRIVATE lightshafts_tool_common lightshafts_warnings)

@@ -9,36 +9,17 @@
 #include <filesystem>
 #include <string>
 
+#include "tool_run.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path binDir() {
-  const char* bin = std::getenv("LIGHTSHAFTS_BIN_DIR");
-  return bin ? fs::path(bin) : fs::read_symlink("/proc/self/exe").parent_path();
-}
+using lightshafts::testing::dataDir;
+using lightshafts::testing::lineCount;
+using lightshafts::testing::ToolRun;
 
-fs::path dataDir() {
-  const char* d = std::getenv("LIGHTSHAFTS_TEST_DATA");
-  return d ? fs::path(d) : fs::path(__FILE__).parent_path().parent_path() / "data";
-}
-
-struct ToolRun {
-  int code;
-  std::string out;  // stdout + stderr
-};
-
-ToolRun runTool(const std::string& args) {
-  const std::string cmd = (binDir() / "lightshafts-render").string() + " " + args + " 2>&1";
-  ToolRun r{-1, {}};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+ToolRun runTool(const std::string& args) { return lightshafts::testing::runTool("lightshafts-render", args); }
 
 class RenderCli : public ::testing::Test {
  protected:
@@ -51,11 +32,6 @@ class RenderCli : public ::testing::Test {
   fs::path dir_;
 };
 
-int lineCount(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
 
 // Every malformed scene in tests/data/bad: exit 2, exactly one line naming the key or the file
 // problem, and neither output written.

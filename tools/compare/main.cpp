@@ -19,21 +19,12 @@
 
 #include "common/cli.h"
 #include "common/image_io.h"
+#include "common/metrics.h"
 #include "lightshafts/image.h"
 
 using namespace lightshafts;
 
 namespace {
-
-double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-
-struct Metrics {
-  size_t pixels = 0, masked = 0, nonFinite = 0;
-  double maxLuminanceB = 0, cutoff = 0;
-  double relativeRmse = 0, meanRelative = 0, p99Relative = 0, maxRelative = 0;
-  uint32_t maxX = 0, maxY = 0;
-  double psnr = std::numeric_limits<double>::infinity();
-};
 
 // False colour of a relative error: <= lo black, then blue, cyan, green, yellow, red, >= hi white,
 // on a log scale.
@@ -102,55 +93,8 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  Metrics m;
-  m.pixels = b.pixelCount();
-  for (size_t k = 0; k < m.pixels; ++k) {
-    const double y = luminance(&b.rgb[k * 3]);
-    if (std::isfinite(y)) m.maxLuminanceB = std::max(m.maxLuminanceB, y);
-  }
-  m.cutoff = threshold * m.maxLuminanceB;
-  std::vector<double> rel(m.pixels, -1.0);  // -1: masked out; NaN: A not finite
-  std::vector<double> inMask;
-  double sumSq = 0, sumRef = 0, sumRel = 0, lumSq = 0;
-  size_t lumCount = 0;
-  for (uint32_t y = 0; y < b.height; ++y) {
-    for (uint32_t x = 0; x < b.width; ++x) {
-      const size_t k = size_t(y) * b.width + x;
-      const float* pa = &a.rgb[k * 3];
-      const float* pb = &b.rgb[k * 3];
-      const double ya = luminance(pa), yb = luminance(pb);
-      if (!std::isfinite(ya) || !std::isfinite(yb)) {
-        ++m.nonFinite;
-        rel[k] = std::numeric_limits<double>::quiet_NaN();
-        continue;
-      }
-      lumSq += (ya - yb) * (ya - yb);
-      ++lumCount;
-      if (!(yb > m.cutoff) || !(yb > 0.0)) continue;
-      const double e = std::abs(ya - yb) / yb;
-      rel[k] = e;
-      inMask.push_back(e);
-      sumRel += e;
-      for (int c = 0; c < 3; ++c) {
-        sumSq += (double(pa[c]) - pb[c]) * (double(pa[c]) - pb[c]);
-        sumRef += double(pb[c]) * pb[c];
-      }
-      if (e > m.maxRelative || m.masked == 0) {
-        m.maxRelative = e;
-        m.maxX = x;
-        m.maxY = y;
-      }
-      ++m.masked;
-    }
-  }
-  if (m.masked > 0) {
-    m.relativeRmse = sumRef > 0.0 ? std::sqrt(sumSq / sumRef) : 0.0;
-    m.meanRelative = sumRel / double(m.masked);
-    std::sort(inMask.begin(), inMask.end());
-    const size_t rank = size_t(std::ceil(0.99 * double(inMask.size())));
-    m.p99Relative = inMask[std::max<size_t>(rank, 1) - 1];
-  }
-  if (lumCount > 0 && lumSq > 0.0) m.psnr = 10.0 * std::log10(m.maxLuminanceB * m.maxLuminanceB / (lumSq / lumCount));
+  const tools::ImageMetrics m = tools::compareImages(a, b, threshold);
+  const std::vector<double>& rel = m.perPixel;
 
   if (!heatmap.empty()) {
     std::vector<unsigned char> px(m.pixels * 3);

@@ -1,0 +1,170 @@
+// lightshafts-bench as a user runs it: a tiny sweep's JSON (Google Benchmark layout) holds every
+// pass of every configuration, the accuracy and compare modes report what they promise, and bad
+// flags or impossible sweeps exit 2 with one line naming the key, writing nothing.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "tool_run.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace lightshafts::testing {
+namespace {
+
+class BenchCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("lightshafts_bench_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  json readJson(const fs::path& p) {
+    std::ifstream in(p);
+    return json::parse(in);  // throws (fails the test) if it does not parse
+  }
+  fs::path dir_;
+};
+
+const char* kPasses[] = {"surface", "decomposition", "raster", "composite", "frame", "wall", "record"};
+
+TEST_F(BenchCli, TinySweepJsonHoldsEveryPassOfEveryConfiguration) {
+  const fs::path out = dir_ / "b.json";
+  const ToolRun r = runTool("lightshafts-bench", "--width 48 --height 32 --sweep grid=4,8 --sweep shader=full,trivial "
+                                                 "--warmup 1 --reps 2 -q --json " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json j = readJson(out);
+  ASSERT_TRUE(j.contains("context"));
+  EXPECT_FALSE(j["context"]["lightshafts_device"].get<std::string>().empty());
+  EXPECT_TRUE(j["context"].contains("lightshafts_driver"));
+  EXPECT_EQ(j["context"]["lightshafts_repetitions"], 2);
+  std::map<std::string, int> iterations;
+  std::map<std::string, json> medians;
+  for (const json& b : j["benchmarks"]) {
+    ASSERT_EQ(b["time_unit"], "ms");
+    ASSERT_TRUE(b["real_time"].is_number());
+    EXPECT_GE(b["real_time"].get<double>(), 0.0) << b["name"];
+    if (b["run_type"] == "iteration") ++iterations[b["run_name"]];
+    else if (b["aggregate_name"] == "median") medians[b["run_name"]] = b;
+  }
+  for (const char* grid : {"4", "8"})
+    for (const char* shader : {"full", "trivial"})
+      for (const char* pass : kPasses) {
+        const std::string name = std::string("default/grid:") + grid + "/shader:" + shader + "/" + pass;
+        EXPECT_EQ(iterations[name], 2) << name;
+        ASSERT_TRUE(medians.count(name)) << name;
+      }
+  // Counters that explain the time: the same geometry whatever the fragment shader, more of it on
+  // the finer grid, and a GPU frame that took time.
+  for (const char* grid : {"4", "8"}) {
+    const json& full = medians[std::string("default/grid:") + grid + "/shader:full/frame"];
+    const json& triv = medians[std::string("default/grid:") + grid + "/shader:trivial/frame"];
+    EXPECT_GT(full["real_time"].get<double>(), 0.0);
+    EXPECT_GT(full["triangles"].get<double>(), 0.0);
+    EXPECT_EQ(full["triangles"], triv["triangles"]);
+    EXPECT_EQ(full["volumes"], 2 * (std::stoi(grid) - 1) * (std::stoi(grid) - 1));
+    ASSERT_TRUE(full.contains("fragments_shaded")) << "lavapipe has pipeline statistics";
+    EXPECT_GT(full["fragments_shaded"].get<double>(), 0.0);
+    EXPECT_EQ(full["fragments_shaded"], triv["fragments_shaded"]);
+  }
+  EXPECT_GT(medians["default/grid:8/shader:full/frame"]["triangles"].get<double>(),
+            medians["default/grid:4/shader:full/frame"]["triangles"].get<double>());
+  // A two-point grid sweep yields scaling fits.
+  ASSERT_TRUE(j["lightshafts"]["fits"].is_array());
+  EXPECT_FALSE(j["lightshafts"]["fits"].empty());
+  EXPECT_NE(r.out.find("default grid=8 shader=trivial"), std::string::npos) << r.out;
+}
+
+TEST_F(BenchCli, AccuracyReportsErrorAgainstTheReferenceAndAParetoFront) {
+  const fs::path out = dir_ / "a.json", plot = dir_ / "a.png";
+  const ToolRun r = runTool("lightshafts-bench", "--width 24 --height 16 --resolution 4 --sweep quadrature=closed_form,gauss2 "
+                                                 "--warmup 0 --reps 1 -q --accuracy --json " + out.string() + " --plot " +
+                                                     plot.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(plot));
+  const json j = readJson(out);
+  int pareto = 0, frames = 0;
+  for (const json& b : j["benchmarks"]) {
+    if (b["run_type"] != "aggregate" || b["aggregate_name"] != "median") continue;
+    const std::string n = b["run_name"];
+    if (n.size() < 6 || n.substr(n.size() - 6) != "/frame") continue;
+    ++frames;
+    ASSERT_TRUE(b.contains("relative_rmse")) << n;
+    const double e = b["relative_rmse"];
+    EXPECT_TRUE(std::isfinite(e));
+    // Same grid as the reference: only the method's own error remains (a few per cent at most).
+    EXPECT_LT(e, 0.1) << n;
+    EXPECT_NEAR(b["mean_over_reference"].get<double>(), 1.0, 0.05) << n;
+    pareto += b["pareto"].get<int>();
+  }
+  EXPECT_EQ(frames, 2);
+  EXPECT_GE(pareto, 1);
+}
+
+TEST_F(BenchCli, CompareReportsRatiosOfInterleavedRuns) {
+  const fs::path out = dir_ / "c.json";
+  const ToolRun r = runTool("lightshafts-bench", "--width 32 --height 24 --resolution 6 --warmup 0 --reps 2 -q "
+                                                 "--compare defaults shader=trivial --json " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("ratio B/A"), std::string::npos) << r.out;
+  const json j = readJson(out);
+  const json& c = j["lightshafts"]["compare"];
+  EXPECT_EQ(c["b"], "default/shader:trivial");
+  std::set<std::string> q;
+  for (const json& x : c["ratios"]) {
+    q.insert(x["quantity"]);
+    EXPECT_GT(x["ratio_of_medians"].get<double>(), 0.0);
+    EXPECT_LE(x["pair_min"].get<double>(), x["pair_max"].get<double>());
+  }
+  EXPECT_TRUE(q.count("frame"));
+  EXPECT_TRUE(q.count("raster"));
+}
+
+TEST_F(BenchCli, BadFlagsAndImpossibleSweepsExit2WithOneLineAndNoOutput) {
+  const fs::path out = dir_ / "x.json";
+  const std::pair<const char*, const char*> cases[] = {
+      {"--sweep colour=1,2", "colour"},
+      {"--sweep grid=1,8", "grid"},
+      {"--sweep grid=8,x", "grid"},
+      {"--sweep grid=", "grid"},
+      {"--sweep size=0x10", "size"},
+      {"--sweep size=1000000x1000000", "size"},
+      {"--sweep grid=100000", "grid"},
+      {"--sweep quadrature=simpson", "quadrature"},
+      {"--sweep shape_tolerance=-1", "shape_tolerance"},
+      {"--sweep grid=4 --sweep grid=8", "grid"},
+      {"--compare grid=4", "compare"},
+      {"--compare grid=4 grid=8,grid=16", "grid"},
+      {"--reps 0", "reps"},
+      {"--preset nowhere", "preset"},
+      {"--sweep method=reference", "method"},
+      {"--frobnicate", "frobnicate"},
+  };
+  for (const auto& [args, key] : cases) {
+    const ToolRun r = runTool("lightshafts-bench", std::string(args) + " --json " + out.string());
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_EQ(lineCount(r.out), 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(key), std::string::npos) << args << ": " << r.out;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+TEST_F(BenchCli, HelpListsEveryOptionAndKey) {
+  const ToolRun r = runTool("lightshafts-bench", "--help");
+  ASSERT_EQ(r.code, 0);
+  for (const char* s : {"--sweep", "--json", "--plot", "--accuracy", "--reference-grid", "--reference-cache", "--compare", "--warmup",
+                        "--reps", "--preset", "--scene", "--list", "grid", "size", "method", "quadrature", "shape_tolerance",
+                        "focus_tolerance", "segments", "split_foci", "slabs", "target", "shader", "calm", "choppy", "lookup"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}
+
+}  // namespace
+}  // namespace lightshafts::testing

@@ -1,0 +1,22 @@
+// CLI test support: run a built tool as a user would and capture what it prints.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace lightshafts::testing {
+
+std::filesystem::path binDir();   // LIGHTSHAFTS_BIN_DIR, else the test binary's directory
+std::filesystem::path dataDir();  // LIGHTSHAFTS_TEST_DATA, else tests/data
+
+struct ToolRun {
+  int code = -1;    // exit status, -1 if killed by a signal
+  std::string out;  // stdout + stderr
+};
+
+// Runs `<bin dir>/<tool> <args> 2>&1` through the shell.
+ToolRun runTool(const std::string& tool, const std::string& args);
+
+int lineCount(const std::string& s);
+
+}  // namespace lightshafts::testing

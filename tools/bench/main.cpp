@@ -1,0 +1,412 @@
+// lightshafts-bench: the GPU timing harness. Renders scenes repeatedly through the same public
+// Renderer API the other tools use (over the headless context) and reports per-pass GPU times
+// (timestamp queries), CPU wall time, the counters that explain the time (volumes kept, sub-volume
+// triangles, fragments shaded), and optionally the error against the CPU reference.
+//
+//   lightshafts-bench --sweep grid=32,64,128 --sweep size=320x240,640x480 --json out.json
+//   lightshafts-bench --preset calm,choppy --sweep shape_tolerance=0.25,0.5,1,4 --accuracy --plot p.png
+//   lightshafts-bench --compare quadrature=closed_form quadrature=gauss4
+//
+// Exit codes: 0 ok, 2 bad input (flags, sweeps, scene), 1 a failure while rendering or writing.
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench/config.h"
+#include "bench/report.h"
+#include "common/cli.h"
+#include "common/image_io.h"
+#include "common/metrics.h"
+#include "lightshafts/context.h"
+#include "lightshafts/reference.h"
+
+using namespace lightshafts;
+using namespace lightshafts::bench;
+using BenchResult = lightshafts::bench::Result;
+
+namespace {
+
+struct Options {
+  tools::RenderOptions render;
+  std::vector<std::string> presets;
+  std::vector<std::string> sweeps;
+  std::vector<std::string> compare;
+  int warmup = 1, reps = 5;
+  std::string json, plot, referenceCache;
+  bool accuracy = false, list = false;
+  std::optional<uint32_t> referenceGrid;
+  double threshold = 0.01;
+};
+
+struct Job {
+  Config config;
+  Scene scene;
+  RenderSettings settings;
+};
+
+// Headless contexts by accumulation format (a context fixes its target format).
+class Contexts {
+ public:
+  explicit Contexts(const Options& o) : opt_(o) {}
+  HeadlessContext& get(bool half) {
+    auto& c = ctx_[half];
+    if (!c) {
+      ContextOptions co;
+      co.validation = opt_.render.validation;
+      co.device = opt_.render.device;
+      co.colorFormat = half ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
+      c = HeadlessContext::create(co);
+    }
+    return *c;
+  }
+  void checkValidation() {
+    for (auto& [half, c] : ctx_)
+      if (c && c->validationErrors() > 0)
+        throw std::runtime_error(std::to_string(c->validationErrors()) + " Vulkan validation messages; last: " +
+                                 c->lastValidationMessage());
+  }
+
+ private:
+  const Options& opt_;
+  std::map<bool, std::unique_ptr<HeadlessContext>> ctx_;
+};
+
+// One configuration's renderer, ready to time frames.
+struct Bench {
+  Job job;
+  HeadlessContext* ctx = nullptr;
+  std::unique_ptr<Renderer> renderer;
+  BenchResult result;
+  ImageRgb lastImage;
+
+  Bench(Job j, Contexts& contexts) : job(std::move(j)) {
+    ctx = &contexts.get(job.settings.halfTarget);
+    auto r = Renderer::create(ctx->deviceInfo());
+    if (!r) throw std::runtime_error(r.error().message);
+    renderer = std::move(r.value());
+    if (Status s = renderer->setScene(job.scene); !s) throw std::runtime_error(s.error().message);
+    if (Status s = renderer->setTrivialShading(job.settings.trivial); !s) throw std::runtime_error(s.error().message);
+    result.config = job.config;
+    result.scene = job.scene;
+    result.settings = job.settings;
+  }
+  void frame(bool timed) {
+    HeadlessContext::Frame f = ctx->render(*renderer, job.scene.camera.width, job.scene.camera.height);
+    if (!timed) return;
+    Sample s;
+    s.gpu = f.stats.gpu;
+    s.wallMs = f.wallMs;
+    s.recordMs = f.stats.cpuRecordMs;
+    result.samples.push_back(s);
+    Counters& c = result.counters;
+    c.volumes = f.stats.volumes;
+    c.volumesKept = f.stats.volumesKept;
+    c.triangles = f.stats.trianglesNeeded;
+    c.statistics = f.stats.pipelineStatisticsValid;
+    c.fragments = f.stats.fragmentsShaded;
+    c.primitives = f.stats.primitivesRasterised;
+    c.vertices = f.stats.verticesShaded;
+    lastImage = std::move(f.image);
+  }
+};
+
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+// The converged reference for a configuration's scene: the CPU reference at the reference grid,
+// with the GPU methods' knobs irrelevant (only render.max_distance matters to it).
+class References {
+ public:
+  References(const Options& o) : opt_(o) {}
+  const ImageRgb& get(const Scene& scene, uint32_t grid) {
+    Scene ref = scene;
+    ref.surface.resolution = grid;
+    const double maxDistance = scene.render.maxDistance;
+    ref.render = Render{};
+    ref.render.maxDistance = maxDistance;
+    ref.render.method = Method::Reference;
+    const std::string key = sceneToJson(ref);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+    char name[64];
+    std::snprintf(name, sizeof name, "ref-%016llx.exr", static_cast<unsigned long long>(fnv1a(key)));
+    const std::filesystem::path file = opt_.referenceCache.empty() ? std::filesystem::path() : std::filesystem::path(opt_.referenceCache) / name;
+    if (!file.empty() && std::filesystem::exists(file)) {
+      std::fprintf(stderr, "reference: %s (cached)\n", file.c_str());
+      return cache_[key] = tools::readImage(file.string());
+    }
+    ReferenceOptions ro;
+    ro.threads = opt_.render.threads;
+    ro.relativeTolerance = opt_.render.tolerance;
+    const bool tty = !opt_.render.quiet && ::isatty(2);
+    if (tty) ro.progress = [](double f) { std::fprintf(stderr, "\rreference: %5.1f%%", 100.0 * f); };
+    if (!opt_.render.quiet)
+      std::fprintf(stderr, "reference: %ux%u, grid %u on the CPU%s\n", ref.camera.width, ref.camera.height, grid, tty ? "" : " ...");
+    ReferenceResult rr = renderReference(ref, ro);
+    if (tty) std::fprintf(stderr, "\n");
+    if (!opt_.render.quiet) std::fprintf(stderr, "reference: %.1f s, estimated max relative error %.1e\n", rr.stats.seconds, rr.stats.errorEstimate);
+    note_ = "CPU reference (adaptive G7-K15, relative tolerance " + std::to_string(opt_.render.tolerance) + ") at grid " +
+            std::to_string(grid);
+    if (!file.empty()) tools::writeExr(file.string(), rr.image, key);
+    return cache_[key] = std::move(rr.image);
+  }
+  const std::string& note() const { return note_; }
+
+ private:
+  const Options& opt_;
+  std::map<std::string, ImageRgb> cache_;
+  std::string note_;
+};
+
+void measureError(BenchResult& r, const ImageRgb& image, const ImageRgb& ref, double threshold) {
+  const tools::ImageMetrics m = tools::compareImages(image, ref, threshold);
+  r.relativeRmse = m.relativeRmse;
+  r.meanRatio = m.meanB > 0 ? m.meanA / m.meanB : 0.0;
+}
+
+int run(const Options& o, std::vector<Job> jobs, char** argv) {
+  Contexts contexts(o);
+  References refs(o);
+  std::vector<BenchResult> results;
+  std::map<std::string, uint32_t> refGrid;  // per preset: the finest grid measured (or --reference-grid)
+  for (const Job& j : jobs) refGrid[j.config.preset] = std::max(refGrid[j.config.preset], o.referenceGrid.value_or(j.scene.surface.resolution));
+  const bool tty = !o.render.quiet;
+
+  if (!o.compare.empty()) {
+    // Interleaved A/B: warm both, then A B A B ... so that drifts of a shared machine hit both.
+    Bench a(jobs[0], contexts), b(jobs[1], contexts);
+    for (int i = 0; i < o.warmup; ++i) a.frame(false), b.frame(false);
+    for (int i = 0; i < o.reps; ++i) {
+      a.frame(true);
+      b.frame(true);
+      if (tty) std::fprintf(stderr, "\rcompare: pair %d/%d: %.1f ms vs %.1f ms", i + 1, o.reps, a.result.samples.back().gpu.frame,
+                            b.result.samples.back().gpu.frame);
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    contexts.checkValidation();
+    if (o.accuracy) {
+      const ImageRgb& ra = refs.get(a.job.scene, refGrid[a.job.config.preset]);
+      measureError(a.result, a.lastImage, ra, o.threshold);
+      measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+    }
+    results = {a.result, b.result};
+    printTable(results, o.accuracy);
+    std::printf("\nratio B/A (B = %s, A = %s), %d interleaved pairs:\n", b.result.config.label().c_str(), a.result.config.label().c_str(), o.reps);
+    nlohmann::json cmp = nlohmann::json::array();
+    for (size_t q = 0; q < quantityNames().size(); ++q) {
+      std::vector<double> pair;
+      for (int i = 0; i < o.reps; ++i) {
+        const double x = quantity(a.result.samples[i], q), y = quantity(b.result.samples[i], q);
+        if (x > 0) pair.push_back(y / x);
+      }
+      const double ma = a.result.stat(q).median, mb = b.result.stat(q).median;
+      if (!(ma > 0)) continue;
+      const Stat ps = statOf(pair);
+      std::printf("  %-13s %.3f  (per-pair ratios: median %.3f, min %.3f, max %.3f)\n", quantityNames()[q].c_str(), mb / ma,
+                  ps.median, ps.min, ps.max);
+      cmp.push_back({{"quantity", quantityNames()[q]}, {"ratio_of_medians", mb / ma}, {"pair_median", ps.median},
+                     {"pair_min", ps.min}, {"pair_max", ps.max}});
+    }
+    if (!o.json.empty()) {
+      RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), argv[0], o.warmup, o.reps, refs.note(), {}};
+      nlohmann::json j = toGoogleBenchmarkJson(results, {}, info);
+      j["lightshafts"]["compare"] = {{"a", a.result.config.name()}, {"b", b.result.config.name()}, {"ratios", cmp}};
+      const std::string tmp = o.json + ".tmp";
+      std::ofstream(tmp) << j.dump(2) << "\n";
+      std::filesystem::rename(tmp, o.json);
+    }
+    return 0;
+  }
+
+  for (size_t n = 0; n < jobs.size(); ++n) {
+    Bench b(jobs[n], contexts);
+    for (int i = 0; i < o.warmup; ++i) b.frame(false);
+    for (int i = 0; i < o.reps; ++i) {
+      b.frame(true);
+      if (tty)
+        std::fprintf(stderr, "\r[%zu/%zu] %-50s frame %d/%d: %.1f ms   ", n + 1, jobs.size(), b.job.config.name().c_str(), i + 1, o.reps,
+                     b.result.samples.back().gpu.frame);
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    contexts.checkValidation();
+    if (o.accuracy) measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+    results.push_back(std::move(b.result));
+  }
+  if (o.accuracy) markPareto(results);
+  const std::vector<Fit> fits = fitScaling(results);
+  printTable(results, o.accuracy);
+  printFits(fits);
+  if (!o.json.empty()) {
+    RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), argv[0], o.warmup, o.reps, refs.note(), {}};
+    nlohmann::json settings;
+    settings["presets"] = o.presets;
+    settings["sweeps"] = o.sweeps;
+    settings["accuracy"] = o.accuracy;
+    info.settings = settings;
+    const std::string tmp = o.json + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << toGoogleBenchmarkJson(results, fits, info).dump(2) << "\n";
+      if (!out) throw std::runtime_error("cannot write " + o.json);
+    }
+    std::filesystem::rename(tmp, o.json);
+    if (tty) std::fprintf(stderr, "wrote %s\n", o.json.c_str());
+  }
+  if (!o.plot.empty()) {
+    if (o.accuracy) plotPareto(o.plot, results);
+    else plotScaling(o.plot, fits);
+    if (tty) std::fprintf(stderr, "wrote %s\n", o.plot.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string keys;
+  for (const Knob& k : knobs()) keys += "  " + std::string(k.key) + std::string(std::max<int>(1, 16 - int(std::string(k.key).size())), ' ') + k.values + ": " + k.meaning + "\n";
+  std::string presets;
+  for (const std::string& p : presetNames()) presets += (presets.empty() ? "" : ", ") + p;
+  CLI::App app{
+      "lightshafts-bench: times frames of the GPU methods through the public Renderer API.\n"
+      "Each configuration renders --warmup untimed frames, then --reps timed ones; reported are the\n"
+      "min/median/max of per-pass GPU times (timestamp queries), the CPU wall time around submit+wait,\n"
+      "the CPU time in Renderer::record, and counters (volumes kept, sub-volume triangles, fragments\n"
+      "shaded by the shafts pass from pipeline statistics).\n"
+      "Sweepable keys (--sweep key=v1,v2,...; several sweeps form their cartesian product):\n" +
+          keys + "Presets: " + presets +
+          " (docs/scenes/*.json are embedded).\n"
+          "Exit codes: 0 ok, 2 bad input, 1 failure while rendering or writing.",
+      "lightshafts-bench"};
+  app.set_version_flag("--version", "lightshafts-bench 0.1.0");
+  Options o;
+  tools::addSceneOptions(app, o.render);
+  app.remove_option(app.get_option("--repeat"));
+  app.add_option("-p,--preset", o.presets, "Built-in scene(s), comma-separated (default: default); --scene replaces them")->delimiter(',');
+  app.add_option("--sweep", o.sweeps, "key=v1,v2,... (repeatable; see the keys above)");
+  app.add_option("--warmup", o.warmup, "Untimed frames per configuration (default 1)")->check(CLI::Range(0, 100));
+  app.add_option("--reps", o.reps, "Timed frames per configuration (default 5)")->check(CLI::Range(1, 1000));
+  app.add_option("--json", o.json, "Write the results in Google Benchmark's JSON layout (its compare.py works on them)");
+  app.add_option("--plot", o.plot, "Write a PNG plot: error vs time with the Pareto front (--accuracy), else time vs grid/size");
+  app.add_flag("--accuracy", o.accuracy, "Render the CPU reference once per scene and report each configuration's relative RMSE");
+  app.add_option("--reference-grid", o.referenceGrid, "--accuracy: surface grid of the reference (default: the finest grid in the run)")
+      ->check(CLI::Range(2u, 4096u));
+  app.add_option("--reference-cache", o.referenceCache, "--accuracy: directory where reference EXRs are kept between runs");
+  app.add_option("--threshold", o.threshold, "--accuracy: mask of lightshafts-compare (fraction of the reference's max luminance)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--compare", o.compare, "A B: two configurations (key=v,key=v or 'defaults') run interleaved; prints B/A ratios")
+      ->expected(2);
+  app.add_flag("--list", o.list, "List presets and sweepable keys and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return tools::exitForParseError(app, e);
+  }
+  if (o.list) {
+    std::printf("presets: %s\nkeys:\n%s", presets.c_str(), keys.c_str());
+    return 0;
+  }
+  auto fail = [](const std::string& m) {
+    std::fprintf(stderr, "lightshafts-bench: %s\n", m.c_str());
+    return 2;
+  };
+  if (!tools::checkOutputPath(o.json, ".json", "--json") || !tools::checkOutputPath(o.plot, ".png", "--plot")) return 2;
+  if (!o.referenceCache.empty() && !std::filesystem::is_directory(o.referenceCache))
+    return fail("--reference-cache: \"" + o.referenceCache + "\" is not a directory");
+  if (!o.compare.empty() && !o.sweeps.empty()) return fail("--compare and --sweep cannot be combined");
+
+  // Base scenes: --scene, or the presets; the scene flags (--width, --resolution, ...) apply to each.
+  std::vector<std::pair<std::string, Scene>> bases;
+  if (!o.render.scenePath.empty()) {
+    if (!o.presets.empty()) return fail("--scene and --preset cannot be combined");
+    auto s = tools::resolveScene(o.render, "lightshafts-bench");
+    if (!s) return 2;
+    bases.push_back({std::filesystem::path(o.render.scenePath).stem().string(), *s});
+  } else {
+    if (o.presets.empty()) o.presets = {"default"};
+    for (const std::string& p : o.presets) {
+      Scene s;
+      try {
+        s = presetScene(p);
+      } catch (const std::exception& e) {
+        return fail(std::string("--preset: ") + e.what());
+      }
+      tools::RenderOptions ro = o.render;
+      auto resolved = [&]() -> std::optional<Scene> {
+        // resolveScene loads from a path; apply the same overrides to the preset here.
+        try {
+          if (ro.width) s.camera.width = *ro.width;
+          if (ro.height) s.camera.height = *ro.height;
+          if (ro.resolution) s.surface.resolution = *ro.resolution;
+          if (ro.time) s.surface.time = *ro.time;
+          if (ro.segments) s.render.segments = *ro.segments;
+          if (ro.slabs) s.render.slabs = *ro.slabs;
+          if (ro.shapeTolerance) s.render.shapeTolerance = *ro.shapeTolerance;
+          if (ro.focusTolerance) s.render.focusTolerance = *ro.focusTolerance;
+          if (!ro.method.empty()) s.render.method = tools::parseMethod(ro.method);
+          if (!ro.quadrature.empty()) s.render.quadrature = tools::parseQuadrature(ro.quadrature);
+          validateScene(s);
+          return s;
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
+          return std::nullopt;
+        }
+      }();
+      if (!resolved) return 2;
+      bases.push_back({p, *resolved});
+    }
+  }
+  for (const auto& [name, s] : bases)
+    if (s.render.method == Method::Reference) return fail("--method reference: the bench times the GPU methods (use --accuracy for the reference)");
+
+  // Configurations, all validated before anything runs.
+  std::vector<Job> jobs;
+  try {
+    std::vector<std::vector<Setting>> combos;
+    if (!o.compare.empty()) {
+      if (bases.size() != 1) return fail("--compare takes one scene (one --preset or --scene)");
+      combos = {parseSettings(o.compare[0]), parseSettings(o.compare[1])};
+    } else {
+      std::vector<std::pair<std::string, std::vector<std::string>>> sweeps;
+      for (const std::string& text : o.sweeps) {
+        auto sw = parseSweep(text);
+        for (const auto& prev : sweeps)
+          if (prev.first == sw.first) return fail("--sweep " + sw.first + ": swept twice");
+        sweeps.push_back(std::move(sw));
+      }
+      combos = product(sweeps);
+    }
+    for (const auto& [name, base] : bases)
+      for (const auto& combo : combos) {
+        Job j{{name, combo}, base, {}};
+        for (const Setting& s : combo) apply(s, j.scene, j.settings);
+        jobs.push_back(std::move(j));
+      }
+  } catch (const std::exception& e) {
+    return fail(std::string(o.compare.empty() ? "--sweep " : "--compare ") + e.what());
+  }
+  if (jobs.size() > 2000) return fail("the sweeps make " + std::to_string(jobs.size()) + " configurations (at most 2000)");
+  if (o.accuracy)
+    for (const Job& j : jobs)
+      if (uint64_t(j.scene.camera.width) * j.scene.camera.height > (uint64_t(1) << 22))
+        return fail("--accuracy: the CPU reference at " + std::to_string(j.scene.camera.width) + "x" + std::to_string(j.scene.camera.height) +
+                    " would take hours; use sizes up to 4 Mpixel");
+
+  try {
+    return run(o, std::move(jobs), argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,79 @@
+// lightshafts-bench: measured samples, their statistics, and the outputs (table, Google Benchmark
+// JSON, scaling fits, Pareto front, plots).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bench/config.h"
+#include "lightshafts/renderer.h"
+
+namespace lightshafts::bench {
+
+// One timed frame.
+struct Sample {
+  PassTimes gpu;          // [ms] timestamp queries
+  double wallMs = 0;      // CPU wall time around submit + wait
+  double recordMs = 0;    // CPU time in Renderer::record
+};
+
+struct Counters {
+  uint32_t volumes = 0, volumesKept = 0, triangles = 0;
+  bool statistics = false;
+  uint64_t fragments = 0, primitives = 0, vertices = 0;
+};
+
+struct Stat {
+  double min = 0, median = 0, max = 0, mean = 0;
+};
+Stat statOf(std::vector<double> v);
+
+// Names of the timed quantities, in report order, and their value in a sample.
+const std::vector<std::string>& quantityNames();  // surface, decomposition, raster, composite, frame, wall, record
+double quantity(const Sample& s, size_t index);
+
+struct Result {
+  Config config;
+  Scene scene;  // as rendered
+  RenderSettings settings;
+  std::vector<Sample> samples;
+  Counters counters;
+  std::optional<double> relativeRmse;  // against the reference (--accuracy)
+  std::optional<double> meanRatio;     // image mean / reference image mean
+  bool pareto = false;
+  Stat stat(size_t quantityIndex) const;
+};
+
+struct Fit {
+  std::string preset, key, quantity, fixed;  // fixed: the other settings of the group
+  double exponent = 0;                       // time ~ x^exponent
+  std::vector<std::pair<double, double>> points;  // (x, median ms)
+  std::string xMeaning;
+};
+
+// Marks results on the Pareto front of (median frame time, relative RMSE), per preset.
+void markPareto(std::vector<Result>& results);
+// Least-squares slopes on log-log of median times against grid N and pixel count, over groups
+// of results that differ only in that key (>= 2 distinct values).
+std::vector<Fit> fitScaling(const std::vector<Result>& results);
+
+struct RunInfo {
+  std::string device, driver, executable;
+  int warmup = 0, repetitions = 0;
+  std::string referenceNote;  // how the reference was made (--accuracy)
+  nlohmann::json settings;    // the command line's options
+};
+
+void printTable(const std::vector<Result>& results, bool accuracy);
+void printFits(const std::vector<Fit>& fits);
+nlohmann::json toGoogleBenchmarkJson(const std::vector<Result>& results, const std::vector<Fit>& fits, const RunInfo& info);
+
+// Plots (PNG, OpenImageIO drawing): error vs time with the Pareto front per preset, or time vs the
+// scaled key. Labels need a TrueType font (fonts-dejavu-core); without one the plot has no text.
+void plotPareto(const std::string& path, const std::vector<Result>& results);
+void plotScaling(const std::string& path, const std::vector<Fit>& fits);
+
+}  // namespace lightshafts::bench
