@@ -7,7 +7,9 @@ target_include_directories(lightshafts_engine
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(lightshafts_engine PUBLIC cxx_std_20)
-target_compile_definitions(lightshafts_engine PUBLIC VK_NO_PROTOTYPES)
+# The engine loads every Vulkan function through the host's vkGetInstanceProcAddr; hosts keep their
+# own choice (prototypes from libvulkan, volk, ...), so the define stays private.
+target_compile_definitions(lightshafts_engine PRIVATE VK_NO_PROTOTYPES)
 find_package(Threads REQUIRED)
 target_link_libraries(lightshafts_engine
   PUBLIC Vulkan::Headers

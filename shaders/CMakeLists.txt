@@ -1,7 +1,43 @@
 # Shaders are compiled at build time by glslangValidator into headers holding `const uint32_t
 # k<Name>Spv[]` arrays (never committed, never written into the source tree). The depfile makes an
 # edit of any #included file rebuild the shader.
-set(LIGHTSHAFTS_SHADER_SOURCES
+#
+# lightshafts_embed_shaders(<interface target> <header subdir> <source dir> <sources...>) is also
+# used by tools that bring shaders of their own (the host example): #include <subdir/name_ext.h>.
+function(lightshafts_embed_shaders target subdir srcdir)
+  set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  file(MAKE_DIRECTORY ${gen_dir}/${subdir})
+  set(headers "")
+  foreach(src IN LISTS ARGN)
+    string(REPLACE "." "_" base ${src})
+    set(out ${gen_dir}/${subdir}/${base}.h)
+    # name: surface.comp -> kSurfaceCompSpv
+    string(REPLACE "_" ";" parts ${base})
+    set(var "k")
+    foreach(p IN LISTS parts)
+      string(SUBSTRING ${p} 0 1 first)
+      string(TOUPPER ${first} first)
+      string(SUBSTRING ${p} 1 -1 rest)
+      string(APPEND var "${first}${rest}")
+    endforeach()
+    string(APPEND var "Spv")
+    add_custom_command(
+      OUTPUT ${out}
+      COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${PROJECT_SOURCE_DIR}/shaders/shared
+              --vn ${var} --depfile ${out}.d -o ${out} ${srcdir}/${src}
+      DEPENDS ${srcdir}/${src}
+      DEPFILE ${out}.d
+      COMMENT "glslang ${src}"
+      VERBATIM)
+    list(APPEND headers ${out})
+  endforeach()
+  add_custom_target(${target}_headers DEPENDS ${headers})
+  add_library(${target} INTERFACE)
+  add_dependencies(${target} ${target}_headers)
+  target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${gen_dir}>)
+endfunction()
+
+lightshafts_embed_shaders(lightshafts_shaders lightshafts_spv ${CMAKE_CURRENT_SOURCE_DIR}
   surface.comp
   decompose.comp
   scan.comp
@@ -10,36 +46,4 @@ set(LIGHTSHAFTS_SHADER_SOURCES
   composite.vert
   composite.frag
 )
-set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
-file(MAKE_DIRECTORY ${gen_dir}/lightshafts_spv)
-set(headers "")
-foreach(src IN LISTS LIGHTSHAFTS_SHADER_SOURCES)
-  string(REPLACE "." "_" base ${src})
-  set(out ${gen_dir}/lightshafts_spv/${base}.h)
-  # name: surface.comp -> kSurfaceCompSpv
-  string(REGEX REPLACE "^(.)" "\\1" _ ${base})
-  string(REPLACE "_" ";" parts ${base})
-  set(var "k")
-  foreach(p IN LISTS parts)
-    string(SUBSTRING ${p} 0 1 first)
-    string(TOUPPER ${first} first)
-    string(SUBSTRING ${p} 1 -1 rest)
-    string(APPEND var "${first}${rest}")
-  endforeach()
-  string(APPEND var "Spv")
-  add_custom_command(
-    OUTPUT ${out}
-    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR}/shared
-            --vn ${var} --depfile ${out}.d -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
-    DEPENDS ${src}
-    DEPFILE ${out}.d
-    COMMENT "glslang ${src}"
-    VERBATIM)
-  list(APPEND headers ${out})
-endforeach()
-add_custom_target(lightshafts_shader_headers DEPENDS ${headers})
-
-add_library(lightshafts_shaders INTERFACE)
-add_dependencies(lightshafts_shaders lightshafts_shader_headers)
-target_include_directories(lightshafts_shaders INTERFACE
-  $<BUILD_INTERFACE:${gen_dir}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shared>)
+target_include_directories(lightshafts_shaders INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shared>)

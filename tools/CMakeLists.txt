@@ -42,3 +42,11 @@ ${bench_presets}};
 add_executable(lightshafts-bench bench/main.cpp bench/config.cpp bench/report.cpp)
 target_include_directories(lightshafts-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(lightshafts-bench PRIVATE lightshafts_tool_common lightshafts_warnings)
+
+# lightshafts-host-example: a host engine in miniature (its own instance, device, depth buffer and
+# object pipeline) that embeds the renderer; links the system Vulkan loader like a real host.
+find_package(Vulkan REQUIRED)
+lightshafts_embed_shaders(lightshafts_host_shaders host_spv ${CMAKE_CURRENT_SOURCE_DIR}/host_example object.vert object.frag)
+add_executable(lightshafts-host-example host_example/main.cpp)
+target_link_libraries(lightshafts-host-example PRIVATE lightshafts_tool_common lightshafts_host_shaders Vulkan::Vulkan
+  lightshafts_warnings)

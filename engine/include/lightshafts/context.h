@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct ContextOptions {
   // Accumulation target of render(): VK_FORMAT_R32G32B32A32_SFLOAT (default) or
   // VK_FORMAT_R16G16B16A16_SFLOAT (half precision; a speed/accuracy knob of the bench).
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+  // Called for every validation error/warning, including those the layer reports while the context
+  // is destroyed (e.g. objects never destroyed), so that a caller can count leaks after the fact.
+  std::function<void(const std::string&)> onValidationMessage;
 };
 
 // A depth buffer for render(), as a host engine would have drawn it (renderer.h: DepthTarget):

@@ -105,6 +105,7 @@ struct HeadlessContext::Impl {
   bool validation = false;
   bool quiet = false;
   bool pipelineStatistics = false;
+  std::function<void(const std::string&)> onValidationMessage;
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
   std::atomic<uint32_t> errors{0};
   mutable std::mutex messageMutex;
@@ -122,6 +123,7 @@ struct HeadlessContext::Impl {
       std::lock_guard lock(self->messageMutex);
       self->lastMessage = data->pMessage ? data->pMessage : "";
       if (!self->quiet) std::fprintf(stderr, "[vulkan %s] %s\n", error ? "error" : "warning", self->lastMessage.c_str());
+      if (self->onValidationMessage) self->onValidationMessage(self->lastMessage);
     }
     return VK_FALSE;
   }
@@ -141,6 +143,7 @@ struct HeadlessContext::Impl {
   void create(const ContextOptions& opt) {
     quiet = opt.quiet;
     colorFormat = opt.colorFormat;
+    onValidationMessage = opt.onValidationMessage;
     if (colorFormat != VK_FORMAT_R32G32B32A32_SFLOAT && colorFormat != VK_FORMAT_R16G16B16A16_SFLOAT)
       throw std::runtime_error("ContextOptions::colorFormat must be R32G32B32A32_SFLOAT or R16G16B16A16_SFLOAT");
     library = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
@@ -176,7 +179,9 @@ struct HeadlessContext::Impl {
     VkValidationFeaturesEXT vf{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
     vf.enabledValidationFeatureCount = 1;
     vf.pEnabledValidationFeatures = &syncFeature;
-    if (syncValidation) mci.pNext = &vf;
+    // The instance chain: validation features (sync), then the messenger for instance creation. The
+    // messenger's own create info must keep pNext null.
+    vf.pNext = &mci;
     VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     ici.pApplicationInfo = &app;
     if (validation) {
@@ -184,7 +189,7 @@ struct HeadlessContext::Impl {
       ici.ppEnabledLayerNames = &layer;
       ici.enabledExtensionCount = 1;
       ici.ppEnabledExtensionNames = &ext;
-      ici.pNext = &mci;
+      ici.pNext = syncValidation ? static_cast<const void*>(&vf) : static_cast<const void*>(&mci);
     }
     VkResult r = createInstance(&ici, nullptr, &instance);
     if (r != VK_SUCCESS) throw std::runtime_error(std::string("vkCreateInstance failed: ") + gpu::resultName(r));
@@ -192,6 +197,7 @@ struct HeadlessContext::Impl {
     LS_CONTEXT_FUNCTIONS(LS_LOAD)
 #undef LS_LOAD
     if (validation) {
+      mci.pNext = nullptr;
       r = vkCreateDebugUtilsMessengerEXT(instance, &mci, nullptr, &messenger);
       if (r != VK_SUCCESS) throw std::runtime_error(std::string("vkCreateDebugUtilsMessengerEXT failed: ") + gpu::resultName(r));
     }
