@@ -7,9 +7,39 @@ target_include_directories(lightshafts_engine
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(lightshafts_engine PUBLIC cxx_std_20)
-target_compile_definitions(lightshafts_engine PUBLIC VK_NO_PROTOTYPES)
+# The engine never calls Vulkan prototypes (it loads every function through the host's
+# vkGetInstanceProcAddr). In-tree code keeps the define; the installed package does not force it on
+# a host that links libvulkan and calls prototypes.
+target_compile_definitions(lightshafts_engine PRIVATE VK_NO_PROTOTYPES INTERFACE $<BUILD_INTERFACE:VK_NO_PROTOTYPES>)
 find_package(Threads REQUIRED)
 target_link_libraries(lightshafts_engine
   PUBLIC Vulkan::Headers
   PRIVATE $<BUILD_INTERFACE:lightshafts_shaders> $<BUILD_INTERFACE:lightshafts_warnings>
-          glm::glm nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+          # header-only: needed to build the library, never by its consumers (a static library's
+          # export would otherwise list them as link items the consumer cannot resolve)
+          $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          Threads::Threads ${CMAKE_DL_LIBS})
+
+# ---- install: headers, the library and a CMake package (lightshafts::engine) --------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(LIGHTSHAFTS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/lightshafts)
+install(TARGETS lightshafts_engine EXPORT lightshaftsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/lightshafts DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+install(EXPORT lightshaftsTargets NAMESPACE lightshafts:: DESTINATION ${LIGHTSHAFTS_CMAKE_DIR})
+get_target_property(lightshafts_engine_type lightshafts_engine TYPE)
+if(lightshafts_engine_type STREQUAL "STATIC_LIBRARY")
+  set(LIGHTSHAFTS_EXPORT_STATIC TRUE)
+else()
+  set(LIGHTSHAFTS_EXPORT_STATIC FALSE)
+endif()
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/lightshaftsConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lightshaftsConfig.cmake INSTALL_DESTINATION ${LIGHTSHAFTS_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lightshaftsConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lightshaftsConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lightshaftsConfigVersion.cmake
+  DESTINATION ${LIGHTSHAFTS_CMAKE_DIR})

@@ -43,3 +43,16 @@ if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
   endif()
   gtest_discover_tests(lightshafts_cli_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
 endif()
+
+# The installed package: cmake --install into a fresh prefix, build tests/install/consumer against
+# it with find_package(lightshafts CONFIG REQUIRED) and run it.
+set(install_test_flags "")
+if(LIGHTSHAFTS_SANITIZE)
+  set(install_test_flags "-fsanitize=address,undefined")
+endif()
+add_test(NAME install.consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+          -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer "-DGENERATOR=${CMAKE_GENERATOR}"
+          -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG>
+          "-DCXX_FLAGS=${install_test_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+set_tests_properties(install.consumer PROPERTIES ENVIRONMENT "LIGHTSHAFTS_VALIDATION=1;LP_NUM_THREADS=2" TIMEOUT 300)
