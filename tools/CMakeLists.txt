@@ -19,3 +19,14 @@ endfunction()
 
 lightshafts_tool(lightshafts-render render)
 lightshafts_tool(lightshafts-compare compare)
+
+# The interactive viewer needs GLFW (libglfw3-dev); without it the other tools still build.
+option(LIGHTSHAFTS_BUILD_VIEWER "Build lightshafts-view (needs GLFW)" ON)
+if(LIGHTSHAFTS_BUILD_VIEWER)
+  find_package(glfw3 3.3 CONFIG QUIET)
+  if(glfw3_FOUND)
+    add_subdirectory(view)
+  else()
+    message(STATUS "GLFW (libglfw3-dev) not found: lightshafts-view is not built")
+  endif()
+endif()

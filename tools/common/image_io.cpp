@@ -48,35 +48,51 @@ void writeExr(const std::string& path, const ImageRgb& image, const std::string&
   });
 }
 
+double autoExposure(const ImageRgb& image) {
+  const size_t n = image.pixelCount();
+  if (n == 0) return 1.0;
+  std::vector<float> lum(n);
+  for (size_t i = 0; i < n; ++i) {
+    const float* p = &image.rgb[i * 3];
+    lum[i] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+  }
+  const size_t k = std::min(n - 1, size_t(0.995 * double(n)));
+  std::nth_element(lum.begin(), lum.begin() + k, lum.end());
+  return lum[k] > 0.0f && std::isfinite(lum[k]) ? 1.0 / lum[k] : 1.0;
+}
+
+// Reinhard per channel with a white point at 4x the exposure reference, so the 99.5th percentile
+// lands near 0.8 of display white before the sRGB curve.
+double tonemap(double x) {
+  x = std::max(0.0, x);
+  if (!std::isfinite(x)) x = kTonemapWhite;
+  return std::min(x * (1.0 + x / (kTonemapWhite * kTonemapWhite)) / (1.0 + x), 1.0);
+}
+
 void writePng(const std::string& path, const ImageRgb& image, double exposure) {
   const size_t n = image.pixelCount();
-  if (exposure <= 0.0) {
-    std::vector<float> lum(n);
-    for (size_t i = 0; i < n; ++i) {
-      const float* p = &image.rgb[i * 3];
-      lum[i] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
-    }
-    const size_t k = std::min(n - 1, size_t(0.995 * double(n)));
-    std::nth_element(lum.begin(), lum.begin() + k, lum.end());
-    exposure = lum[k] > 0.0f && std::isfinite(lum[k]) ? 1.0 / lum[k] : 1.0;
-  }
-  // Reinhard per channel with a white point at 4x the exposure reference, so the 99.5th percentile
-  // lands near 0.8 of display white before the sRGB curve.
-  constexpr double kWhite = 4.0;
+  if (exposure <= 0.0) exposure = autoExposure(image);
   OIIO::ImageSpec spec(int(image.width), int(image.height), 3, OIIO::TypeDesc::FLOAT);
   OIIO::ImageBuf lin(spec);
   std::vector<float> mapped(n * 3);
-  for (size_t i = 0; i < n * 3; ++i) {
-    double x = std::max(0.0, double(image.rgb[i]) * exposure);
-    if (!std::isfinite(x)) x = kWhite;
-    mapped[i] = float(x * (1.0 + x / (kWhite * kWhite)) / (1.0 + x));
-    mapped[i] = std::min(mapped[i], 1.0f);
-  }
+  for (size_t i = 0; i < n * 3; ++i) mapped[i] = float(tonemap(double(image.rgb[i]) * exposure));
   lin.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, mapped.data());
   OIIO::ImageBuf srgb = OIIO::ImageBufAlgo::colorconvert(lin, "linear", "sRGB");
   if (srgb.has_error()) throw std::runtime_error("sRGB conversion failed: " + srgb.geterror());
   atomicWrite(path, [&](const std::string& tmp) {
     if (!srgb.write(tmp, OIIO::TypeDesc::UINT8)) throw std::runtime_error("cannot write " + path + ": " + srgb.geterror());
+  });
+}
+
+void writePngRgb8(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgb) {
+  if (rgb.size() != size_t(width) * height * 3) throw std::runtime_error("writePngRgb8: pixel count does not match " + path);
+  atomicWrite(path, [&](const std::string& tmp) {
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw std::runtime_error("cannot create PNG writer for " + path + ": " + OIIO::geterror());
+    OIIO::ImageSpec spec(int(width), int(height), 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) || !out->close())
+      throw std::runtime_error("cannot write " + path + ": " + out->geterror());
   });
 }
 

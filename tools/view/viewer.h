@@ -1,0 +1,36 @@
+// lightshafts-view's window, its Vulkan host and the frame loop.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "lightshafts/scene.h"
+
+namespace lightshafts::view {
+
+struct ViewerOptions {
+  Scene scene;                 // the initial scene (camera.width/height: the window size)
+  std::string device;          // Vulkan device name substring or index (also LIGHTSHAFTS_DEVICE)
+  bool validation = false;     // also LIGHTSHAFTS_VALIDATION=1 (=sync adds synchronization validation)
+  bool quiet = false;
+  std::string screenshot;      // PNG written after `frames` frames (then the viewer exits)
+  uint32_t frames = 0;         // 0: run until the window is closed
+  bool paused = false;         // waves start paused
+  double exposure = 0;         // 0: automatic (metered from the image, as the tools' PNG output)
+  double scale = 1;            // render size / window size, (0, 1]
+  double timeStep = 1.0 / 30;  // [s] of wave time per frame in scripted runs (--frames)
+};
+
+// The window system is not available (no display, no Vulkan surface support): exit code 3.
+struct NoDisplayError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Runs the viewer. Throws NoDisplayError, or std::runtime_error with one sentence on failure.
+void runViewer(const ViewerOptions& options);
+
+// The keys, for --help and the H key.
+const char* keyHelp();
+
+}  // namespace lightshafts::view
