@@ -56,3 +56,13 @@ add_test(NAME install.consumer
           -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG>
           "-DCXX_FLAGS=${install_test_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
 set_tests_properties(install.consumer PROPERTIES ENVIRONMENT "LIGHTSHAFTS_VALIDATION=1;LP_NUM_THREADS=2" TIMEOUT 300)
+
+# The viewer, scripted under Xvfb (tests/view): skipped where xvfb-run or a display cannot be had.
+# One Xvfb at a time (RESOURCE_LOCK): parallel xvfb-run -a calls can race for a server number.
+if(TARGET lightshafts-view)
+  add_executable(lightshafts_view_tests ${CMAKE_CURRENT_SOURCE_DIR}/view/view_test.cpp)
+  target_link_libraries(lightshafts_view_tests PRIVATE lightshafts_tool_common GTest::gtest_main lightshafts_warnings)
+  add_dependencies(lightshafts_view_tests lightshafts-view lightshafts-render)
+  gtest_discover_tests(lightshafts_view_tests DISCOVERY_MODE PRE_TEST
+    PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 300 RESOURCE_LOCK xvfb)
+endif()

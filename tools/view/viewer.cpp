@@ -389,7 +389,6 @@ void Viewer::createInstance() {
   VkValidationFeaturesEXT vf{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
   vf.enabledValidationFeatureCount = 1;
   vf.pEnabledValidationFeatures = &syncFeature;
-  if (sync) mci.pNext = &vf;
   VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   ici.pApplicationInfo = &app;
   ici.enabledExtensionCount = uint32_t(extensions.size());
@@ -397,7 +396,13 @@ void Viewer::createInstance() {
   if (validation_) {
     ici.enabledLayerCount = 1;
     ici.ppEnabledLayerNames = &layer;
+    // The messenger info also covers instance creation; the validation features go in the
+    // instance chain only (vkCreateDebugUtilsMessengerEXT takes no pNext).
     ici.pNext = &mci;
+    if (sync) {
+      vf.pNext = &mci;
+      ici.pNext = &vf;
+    }
   }
   check(vk_.vkCreateInstance(&ici, nullptr, &instance_), "vkCreateInstance");
 #define VIEW_LOAD(name) vk_.name = reinterpret_cast<PFN_##name>(vk_.vkGetInstanceProcAddr(instance_, #name));
