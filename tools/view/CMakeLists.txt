@@ -19,6 +19,6 @@ foreach(pair "tonemap.vert;kTonemapVertSpv" "tonemap.frag;kTonemapFragSpv")
   list(APPEND view_shader_headers ${out})
 endforeach()
 
-add_executable(lightshafts-view main.cpp viewer.cpp camera.cpp ${view_shader_headers})
+add_executable(lightshafts-view main.cpp viewer.cpp vk_host.cpp tonemap_pass.cpp camera.cpp ${view_shader_headers})
 target_include_directories(lightshafts-view PRIVATE ${gen_dir})
 target_link_libraries(lightshafts-view PRIVATE lightshafts_tool_common glfw lightshafts_warnings)
