@@ -36,11 +36,14 @@ endif()
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
   add_executable(lightshafts_cli_tests ${cli_sources})
-  target_link_libraries(lightshafts_cli_tests PRIVATE lightshafts_test_support GTest::gtest_main lightshafts_warnings)
+  target_link_libraries(lightshafts_cli_tests PRIVATE lightshafts_test_support GTest::gtest_main nlohmann_json::nlohmann_json
+    lightshafts_warnings)
   add_dependencies(lightshafts_cli_tests lightshafts-render)
-  if(TARGET lightshafts-compare)
-    add_dependencies(lightshafts_cli_tests lightshafts-compare)
-  endif()
+  foreach(tool lightshafts-compare lightshafts-bench)
+    if(TARGET ${tool})
+      add_dependencies(lightshafts_cli_tests ${tool})
+    endif()
+  endforeach()
   gtest_discover_tests(lightshafts_cli_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
 endif()
 
@@ -61,7 +64,7 @@ set_tests_properties(install.consumer PROPERTIES ENVIRONMENT "LIGHTSHAFTS_VALIDA
 # One Xvfb at a time (RESOURCE_LOCK): parallel xvfb-run -a calls can race for a server number.
 if(TARGET lightshafts-view)
   add_executable(lightshafts_view_tests ${CMAKE_CURRENT_SOURCE_DIR}/view/view_test.cpp)
-  target_link_libraries(lightshafts_view_tests PRIVATE lightshafts_tool_common GTest::gtest_main lightshafts_warnings)
+  target_link_libraries(lightshafts_view_tests PRIVATE lightshafts_test_support lightshafts_tool_common GTest::gtest_main lightshafts_warnings)
   add_dependencies(lightshafts_view_tests lightshafts-view lightshafts-render)
   gtest_discover_tests(lightshafts_view_tests DISCOVERY_MODE PRE_TEST
     PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 300 RESOURCE_LOCK xvfb)

@@ -16,22 +16,16 @@
 #include <vector>
 
 #include "common/image_io.h"
+#include "tool_run.h"
 
 namespace fs = std::filesystem;
 using lightshafts::ImageRgb;
+using lightshafts::testing::binDir;
+using lightshafts::testing::ToolRun;
 
 namespace {
 
-fs::path binDir() {
-  const char* bin = std::getenv("LIGHTSHAFTS_BIN_DIR");
-  return bin ? fs::path(bin) : fs::read_symlink("/proc/self/exe").parent_path();
-}
-
-struct ToolRun {
-  int code = -1;
-  std::string out;  // stdout + stderr
-};
-
+// Runs any shell command line (runTool of tool_run.h runs one built tool; these need xvfb-run/env).
 ToolRun run(const std::string& cmd) {
   ToolRun r;
   FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
