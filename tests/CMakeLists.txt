@@ -12,15 +12,21 @@ set(test_env
   "LIGHTSHAFTS_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data"
   "LIGHTSHAFTS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   "LP_NUM_THREADS=2")
-# gtest_discover_tests forwards PROPERTIES through one more list expansion: escape the separators.
-string(REPLACE ";" "\\;" test_env "${test_env}")
+# gtest_discover_tests of CMake 3.25 (PRE_TEST) keeps only the first element of a PROPERTIES
+# ENVIRONMENT list, whatever the escaping, and shifts the properties after it (TIMEOUT,
+# RESOURCE_LOCK were lost). The environment therefore goes into the test command itself:
+# `cmake -E env ...` as the target's CROSSCOMPILING_EMULATOR, which discovery and every test use.
+function(lightshafts_discover_tests target)
+  set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;${test_env}")
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST ${ARGN})
+endfunction()
 
 # Unit tests: no Vulkan device needed.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(lightshafts_unit_tests ${unit_sources})
 target_link_libraries(lightshafts_unit_tests PRIVATE lightshafts_test_support GTest::gtest_main
   nlohmann_json::nlohmann_json lightshafts_warnings)
-gtest_discover_tests(lightshafts_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}")
+lightshafts_discover_tests(lightshafts_unit_tests)
 
 # GPU tests: run the renderer on the Vulkan device (lavapipe in CI) with validation on.
 file(GLOB gpu_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/*.cpp)
@@ -28,8 +34,7 @@ if(gpu_sources)
   add_executable(lightshafts_gpu_tests ${gpu_sources})
   target_link_libraries(lightshafts_gpu_tests PRIVATE lightshafts_test_support GTest::gtest_main
     nlohmann_json::nlohmann_json lightshafts_warnings)
-  gtest_discover_tests(lightshafts_gpu_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
+  lightshafts_discover_tests(lightshafts_gpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
 # CLI tests drive the built tools as a user would.
@@ -44,7 +49,7 @@ if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
       add_dependencies(lightshafts_cli_tests ${tool})
     endif()
   endforeach()
-  gtest_discover_tests(lightshafts_cli_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
+  lightshafts_discover_tests(lightshafts_cli_tests PROPERTIES TIMEOUT 600)
 endif()
 
 # The installed package: cmake --install into a fresh prefix, build tests/install/consumer against
@@ -66,6 +71,5 @@ if(TARGET lightshafts-view)
   add_executable(lightshafts_view_tests ${CMAKE_CURRENT_SOURCE_DIR}/view/view_test.cpp)
   target_link_libraries(lightshafts_view_tests PRIVATE lightshafts_test_support lightshafts_tool_common GTest::gtest_main lightshafts_warnings)
   add_dependencies(lightshafts_view_tests lightshafts-view lightshafts-render)
-  gtest_discover_tests(lightshafts_view_tests DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 300 RESOURCE_LOCK xvfb)
+  lightshafts_discover_tests(lightshafts_view_tests PROPERTIES TIMEOUT 300 RESOURCE_LOCK xvfb)
 endif()
