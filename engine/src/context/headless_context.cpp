@@ -192,6 +192,7 @@ struct HeadlessContext::Impl {
     LS_CONTEXT_FUNCTIONS(LS_LOAD)
 #undef LS_LOAD
     if (validation) {
+      mci.pNext = nullptr;  // the validation features belong to the instance chain only
       r = vkCreateDebugUtilsMessengerEXT(instance, &mci, nullptr, &messenger);
       if (r != VK_SUCCESS) throw std::runtime_error(std::string("vkCreateDebugUtilsMessengerEXT failed: ") + gpu::resultName(r));
     }
