@@ -50,3 +50,14 @@ lightshafts_embed_shaders(lightshafts_host_shaders host_spv ${CMAKE_CURRENT_SOUR
 add_executable(lightshafts-host-example host_example/main.cpp)
 target_link_libraries(lightshafts-host-example PRIVATE lightshafts_tool_common lightshafts_host_shaders Vulkan::Vulkan
   lightshafts_warnings)
+
+# The interactive viewer needs GLFW (libglfw3-dev); without it the other tools still build.
+option(LIGHTSHAFTS_BUILD_VIEWER "Build lightshafts-view (needs GLFW)" ON)
+if(LIGHTSHAFTS_BUILD_VIEWER)
+  find_package(glfw3 3.3 CONFIG QUIET)
+  if(glfw3_FOUND)
+    add_subdirectory(view)
+  else()
+    message(STATUS "GLFW (libglfw3-dev) not found: lightshafts-view is not built")
+  endif()
+endif()
