@@ -23,7 +23,7 @@ layout(constant_id = kSpecEmit) const bool kEmit = false;
 layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };
 layout(std430, set = 0, binding = kBindingCounts) buffer CountsBuf { uint counts[]; };
 layout(std430, set = 0, binding = kBindingVertices) writeonly buffer VertexBuf { ShaftVertexGpu outVerts[]; };
-layout(std430, set = 0, binding = kBindingCounters) readonly buffer CountersBuf { CountersGpu counters; };
+layout(push_constant) uniform BatchBlock { BatchPush batch; };
 
 // Automatic splitting along the rays (see main): the tolerance on the spread of the refraction
 // vectors over one piece relative to the triangle's size, and a cap on pieces per interval.
@@ -78,7 +78,7 @@ void emitVertex(uint slot, vec2 q, int front, int back, bool eyeEntry) {
   v.ndc = vec2(q.x / frame.eye.w, -q.y / frame.right.w);
   v.volume = gVolume;
   v.flags = eyeEntry ? kFlagEyeEntry : 0u;
-  outVerts[slot] = v;
+  outVerts[slot - 3u * batch.windowBegin] = v;
 }
 
 float signedArea(vec2 poly[kMaxPoly], int n) {
@@ -185,7 +185,7 @@ void emitRegion(vec2 apex, vec2 qu, vec2 qv, int r, int s) {
     return;  // both faces edge-on or on one side: the region has no thickness
   }
   if (!(0.5 * abs(orient2(apex, qu, qv)) > kMinRegionPixels * pixelArea())) return;
-  if (kEmit && gCursor < gLimit) {
+  if (kEmit && gCursor >= batch.windowBegin && gCursor < gLimit) {
     vec2 corner[3] = vec2[3](apex, qu, qv);
     for (uint i = 0u; i < 3u + frame.options.w; ++i) emitVertex(gCursor * 3u + i, corner[i], front, back, false);
   }
@@ -365,6 +365,7 @@ void processTet(vec3 P[4], vec3 C[4]) {
         for (int t = 0; t < nr - 2; ++t) {
           uint slot = gCursor + uint(t);
           if (slot >= gLimit) break;
+          if (slot < batch.windowBegin) continue;
           for (uint i = 0u; i < 3u + frame.options.w; ++i)
             emitVertex(slot * 3u + i, region[i == 0u ? 0 : t + int(i)], fi, bi, eyeEntry);
         }
@@ -426,7 +427,8 @@ void main() {
   gVolume = gl_GlobalInvocationID.x;
   if (gVolume >= volumes) return;
   gCursor = kEmit ? counts[gVolume] : 0u;
-  gLimit = kEmit ? min(counts[gVolume + 1u], frame.counts.w) : 0u;
+  gLimit = kEmit ? min(counts[gVolume + 1u], batch.windowEnd) : 0u;
+  if (kEmit && (gLimit <= gCursor || counts[gVolume + 1u] <= batch.windowBegin)) return;  // not in this batch
 
   uint n = frame.counts.x;
   uint cell = gVolume / 2u, i = cell % (n - 1u), j = cell / (n - 1u);
@@ -532,16 +534,17 @@ void main() {
     counts[gVolume] = gCursor;
   } else {
     // Slots the count pass reserved but this pass did not fill become empty triangles.
-    for (uint slot = gCursor; slot < gLimit; ++slot) {
+    for (uint slot = max(gCursor, batch.windowBegin); slot < gLimit; ++slot) {
       ShaftVertexGpu v;
       v.entry = vec4(0.0, 0.0, 0.0, 1.0);
       v.exit = vec4(0.0, 0.0, 0.0, 1.0);
       v.ndc = vec2(-2.0);
       v.volume = gVolume;
       v.flags = 0u;
-      outVerts[slot * 3u + 0u] = v;
-      outVerts[slot * 3u + 1u] = v;
-      outVerts[slot * 3u + 2u] = v;
+      uint local = (slot - batch.windowBegin) * 3u;
+      outVerts[local + 0u] = v;
+      outVerts[local + 1u] = v;
+      outVerts[local + 2u] = v;
     }
   }
 }

@@ -1,6 +1,6 @@
 #version 460
 // Scan pass: per-volume triangle counts -> exclusive offsets (in place), the total, and the indirect
-// draw arguments. One workgroup; each invocation scans a contiguous chunk, so the offsets are exact
+// draw arguments of each batch. One workgroup; each invocation scans a contiguous chunk, so the offsets are exact
 // integers independent of scheduling.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -34,11 +34,12 @@ void main() {
       run += s;
       keptTotal += kept[i];
     }
-    uint capacity = frame.counts.w;
-    counters.vertexCount = min(run, capacity) * 3u;
-    counters.instanceCount = 1u;
-    counters.firstVertex = 0u;
-    counters.firstInstance = 0u;
+    uint capacity = frame.counts.w;  // triangles per batch
+    for (uint k = 0u; k < kMaxBatches; ++k) {
+      uint begin = k * capacity;
+      uint n = run > begin ? min(run - begin, capacity) : 0u;
+      counters.draws[k] = uvec4(n * 3u, 1u, 0u, 0u);
+    }
     counters.trianglesNeeded = run;
     counters.volumesKept = keptTotal;
     counts[volumes] = run;  // offsets[v + 1] - offsets[v] is volume v's triangle count

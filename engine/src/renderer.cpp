@@ -21,7 +21,9 @@ namespace lightshafts {
 
 namespace {
 
-constexpr VkDeviceSize kMaxVertexBufferBytes = VkDeviceSize(1536) << 20;  // lavapipe has a 2 GiB heap
+// Memory budget of the sub-volume vertex buffer (one batch of triangles); frames that need more
+// emit and draw several batches in turn. Also capped by the device's maxStorageBufferRange.
+constexpr VkDeviceSize kVertexBudgetBytes = VkDeviceSize(256) << 20;
 constexpr uint32_t kTrianglesPerVolumeGuess = 8;
 
 glm::vec4 v4(const Vec3& v, double w) { return {float(v[0]), float(v[1]), float(v[2]), float(w)}; }
@@ -80,8 +82,10 @@ struct Renderer::Impl {
   std::shared_ptr<gpu::Buffer> surface, counts, vertices;
   uint64_t version = 0;
   uint32_t gridN = 0;
-  uint32_t capacity = 0;
-  uint32_t pendingCapacity = 0;
+  uint32_t capacity = 0;         // triangles per batch (the vertex buffer's size)
+  uint32_t batches = 1;          // batches recorded per frame
+  uint32_t maxBatchTriangles = 0;
+  uint32_t pendingCapacity = 0;  // triangles the next frame needs (from an overflowed frame)
 
   std::vector<std::pair<uint64_t, std::shared_ptr<void>>> retired;  // (frame of retirement, object)
   uint64_t frameCounter = 0;
@@ -157,9 +161,12 @@ void Renderer::Impl::init() {
   VkDescriptorSetLayout sl;
   gpu::check(fn.vkCreateDescriptorSetLayout(info.device, &lci, info.allocator, &sl), "vkCreateDescriptorSetLayout");
   setLayout = gpu::OwnedDescriptorSetLayout(dev, sl);
+  const VkPushConstantRange batchRange{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::BatchPush)};
   VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   plci.setLayoutCount = 1;
   plci.pSetLayouts = &sl;
+  plci.pushConstantRangeCount = 1;
+  plci.pPushConstantRanges = &batchRange;
   VkPipelineLayout pl;
   gpu::check(fn.vkCreatePipelineLayout(info.device, &plci, info.allocator, &pl), "vkCreatePipelineLayout");
   pipelineLayout = gpu::OwnedPipelineLayout(dev, pl);
@@ -221,14 +228,16 @@ void Renderer::Impl::init() {
   if (timestamps) timer = gpu::GpuTimer(dev, n, props.limits.timestampPeriod, qf[info.queueFamilyIndex].timestampValidBits);
 
   passCtx = {&dev, info.pipelineCache, pl};
-  surfacePass = std::make_unique<passes::SurfacePass>(passCtx);
-  decomposePass = std::make_unique<passes::DecomposePass>(passCtx);
+  const VkDeviceSize budget = info.vertexBufferBytes ? info.vertexBufferBytes : kVertexBudgetBytes;
+  maxBatchTriangles = uint32_t(std::max<VkDeviceSize>(std::min<VkDeviceSize>(budget, props.limits.maxStorageBufferRange) /
+                                                          (3 * sizeof(gpu::ShaftVertexGpu)), 1024));
+  // Pipelines are built by the first setScene(): create() stays cheap for hosts that build
+  // renderers up front.
 }
 
 void Renderer::Impl::ensureVertexCapacity(uint32_t triangles) {
   const VkDeviceSize perTriangle = 3 * sizeof(gpu::ShaftVertexGpu);
-  const uint32_t maxTriangles = uint32_t(kMaxVertexBufferBytes / perTriangle);
-  triangles = std::clamp<uint32_t>(triangles, 1024, maxTriangles);
+  triangles = std::clamp<uint32_t>(triangles, 1024, maxBatchTriangles);
   if (vertices && triangles <= capacity) return;
   retire(std::move(vertices));
   vertices = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(triangles) * perTriangle, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
@@ -252,6 +261,8 @@ void Renderer::Impl::applyScene(const Scene& s) {
     ++version;
     if (!vertices) ensureVertexCapacity(volumes * kTrianglesPerVolumeGuess);
   }
+  if (!surfacePass) surfacePass = std::make_unique<passes::SurfacePass>(passCtx);
+  if (!decomposePass) decomposePass = std::make_unique<passes::DecomposePass>(passCtx);
   scene = s;
   hasScene = true;
   ensureVariants(compositePass ? compositePass->variant().depth : false);
@@ -413,7 +424,10 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   const auto cpuStart = std::chrono::steady_clock::now();
   ++frameCounter;
   collectRetired();
-  if (pendingCapacity > capacity) ensureVertexCapacity(pendingCapacity);
+  if (pendingCapacity > capacity * batches) {
+    ensureVertexCapacity(pendingCapacity);
+    batches = std::clamp<uint32_t>((pendingCapacity + capacity - 1) / capacity, 1, gpu::kMaxBatches);
+  }
   ensureVariants(depth != nullptr);
   Slot& slot = slots[frame.slot];
   writeUniforms(slot, target.width, target.height, depth);
@@ -421,7 +435,7 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   if (depth) bindDepth(slot, depth->view, depthLayout);
   else bindDepth(slot, dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
   slot.recorded = true;
-  slot.capacity = capacity;
+  slot.capacity = capacity * batches;
 
   passes::FrameBuffers fb;
   fb.set = slot.set;
@@ -466,7 +480,8 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     timer.end(cmd, frame.slot, gpu::GpuTimer::Surface);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Decomposition);
   }
-  decomposePass->record(cmd, fb);
+  decomposePass->recordCountAndScan(cmd, fb);
+  decomposePass->recordEmit(cmd, fb, 0, capacity);
   if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Decomposition);
 
   // Host colour target: its layout -> COLOR_ATTACHMENT_OPTIMAL, and back afterwards.
@@ -507,23 +522,60 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   ri.layerCount = 1;
   ri.colorAttachmentCount = 1;
   ri.pColorAttachments = &color;
-  fn.vkCmdBeginRendering(cmd, &ri);
   const VkViewport vp{0, 0, float(target.width), float(target.height), 0, 1};
   const VkRect2D sc{{0, 0}, {target.width, target.height}};
-  fn.vkCmdSetViewport(cmd, 0, 1, &vp);
-  fn.vkCmdSetScissor(cmd, 0, 1, &sc);
+  auto beginScope = [&] {
+    fn.vkCmdBeginRendering(cmd, &ri);
+    fn.vkCmdSetViewport(cmd, 0, 1, &vp);
+    fn.vkCmdSetScissor(cmd, 0, 1, &sc);
+  };
+  // Batches: batch 0 was emitted above; each further batch waits for the previous draw's reads of
+  // the vertex buffer, is emitted, and drawn in a rendering scope of its own (additive, so the
+  // order of the scopes is the order of the slots: the image stays reproducible). With more than
+  // one batch the raster scope includes the later batches' emit dispatches.
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Raster);
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
-  shaftsPass->record(cmd, fb);
+  for (uint32_t b = 0; b < batches; ++b) {
+    if (b > 0) {
+      VkMemoryBarrier2 between[2] = {{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_MEMORY_BARRIER_2}};
+      between[0].srcStageMask = VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT;  // WAR on the vertex buffer
+      between[0].dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+      between[0].dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+      between[1].srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;  // blends across scopes
+      between[1].srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+      between[1].dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+      between[1].dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+      VkDependencyInfo bd{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+      bd.memoryBarrierCount = 2;
+      bd.pMemoryBarriers = between;
+      fn.vkCmdPipelineBarrier2(cmd, &bd);
+      decomposePass->recordEmit(cmd, fb, b, capacity);
+    }
+    beginScope();
+    shaftsPass->record(cmd, fb, b);
+    fn.vkCmdEndRendering(cmd);
+  }
   if (slot.statistics) fn.vkCmdEndQuery(cmd, slot.statistics.get(), 0);
   slot.statisticsRecorded = bool(slot.statistics);
   if (timestamps) {
     timer.end(cmd, frame.slot, gpu::GpuTimer::Raster);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Composite);
   }
-  if (compositePass->variant().ambient || compositePass->variant().surfaceTerm) compositePass->record(cmd, fb);
+  if (compositePass->variant().ambient || compositePass->variant().surfaceTerm) {
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    VkDependencyInfo md{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    md.memoryBarrierCount = 1;
+    md.pMemoryBarriers = &mb;
+    fn.vkCmdPipelineBarrier2(cmd, &md);
+    beginScope();
+    compositePass->record(cmd, fb);
+    fn.vkCmdEndRendering(cmd);
+  }
   if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Composite);
-  fn.vkCmdEndRendering(cmd);
 
   // Give the host its images back in the layouts it gave them, ordered before its next use (the
   // stages/accesses it named as last).
@@ -613,6 +665,7 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.volumesKept = c.volumesKept;
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
+  st.batches = slot.capacity / std::max<uint32_t>(impl_->capacity, 1);
   st.overflow = c.trianglesNeeded > slot.capacity;
   st.cpuRecordMs = slot.cpuRecordMs;
   if (slot.statisticsRecorded) {

@@ -30,6 +30,10 @@ LS_CONST float kFocusEpsMax = 1.0 / 64.0;
 // Light paths are cut where exp(-c_min s) < exp(-kAttenuationCutoff) (1e-6).
 LS_CONST float kAttenuationCutoff = 13.815510557964274;
 LS_CONST uint kMaxWaves = 64;
+// The sub-volume vertex buffer holds one batch of triangles (its size stays within the device's
+// maxStorageBufferRange and the renderer's memory budget); a frame emits and draws up to this many
+// batches in turn.
+LS_CONST uint kMaxBatches = 64;
 
 // ---- workgroup sizes ----------------------------------------------------------------------------
 // Macros, not constants: a constant in local_size_x makes SPIR-V use LocalSizeId, which needs the
@@ -74,7 +78,7 @@ struct FrameUniforms {
   vec4 sky;          // rgb sky radiance; w = unused
   vec4 viewport;     // width, height, 1/width, 1/height [pixels]
   vec4 surface;      // size [m], center x, center y, grid step [m]
-  uvec4 counts;      // N (vertices per side), wave count, volume count, triangle capacity
+  uvec4 counts;      // N (vertices per side), wave count, volume count, triangles per batch
   uvec4 options;     // minimum pieces per volume, split foci (0/1), host depth (0 none, 1 standard, 2 reversed), 0 (opaque loop bound)
   vec4 tuning;       // shape tolerance, focus tolerance (render.* of the scene); host depth d = z + w / view depth
   vec4 waves[kMaxWaves];  // amplitude [m], k [rad/m], direction [rad], phase incl. omega t [rad]
@@ -95,21 +99,26 @@ struct ShaftVertexGpu {
 };
 
 struct CountersGpu {
-  uint vertexCount;    // VkDrawIndirectCommand, written by the scan pass
-  uint instanceCount;
-  uint firstVertex;
-  uint firstInstance;
-  uint trianglesNeeded;  // total before clamping to capacity (> capacity: overflow)
+  uint trianglesNeeded;  // total (> batches x batch capacity: overflow)
   uint volumesKept;      // volumes that emitted at least one triangle
   uint pad0;
   uint pad1;
+  uvec4 draws[kMaxBatches];  // VkDrawIndirectCommand per batch, written by the scan pass
+};
+
+// Push constants of the emit pass: the window of global triangle slots this batch writes (slot s
+// goes to vertices[(s - windowBegin) * 3 ...]).
+struct BatchPush {
+  uint windowBegin;
+  uint windowEnd;
 };
 
 #ifdef __cplusplus
 static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
-static_assert(sizeof(CountersGpu) == 32);
+static_assert(sizeof(CountersGpu) == 16 + 16 * kMaxBatches);
+static_assert(sizeof(BatchPush) == 8);
 }  // namespace lightshafts::gpu
 #endif
 

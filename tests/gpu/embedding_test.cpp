@@ -63,10 +63,14 @@ TEST(Embedding, DestroyAndRecreate100TimesLeaksNoVulkanObject) {
     o.onValidationMessage = [messages](const std::string&) { messages->fetch_add(1); };
     auto ctx = HeadlessContext::create(o);
     const Scene s = smallDefaultScene(16, 12, 4);
+    // Every cycle creates a renderer with its buffers, pools and query pools; every 10th also builds
+    // its pipelines (setScene) and renders (shader compilation under validation costs seconds).
     for (int i = 0; i < 100; ++i) {
-      auto r = makeRenderer(*ctx, s, 1 + i % 3);
+      auto created = Renderer::create(ctx->deviceInfo(1 + i % 3));
+      ASSERT_TRUE(created) << created.error().message;
       if (i % 10 == 0) {
-        const auto f = ctx->render(*r, 16, 12);
+        ASSERT_TRUE(created.value()->setScene(s));
+        const auto f = ctx->render(*created.value(), 16, 12);
         ASSERT_TRUE(allFinite(f.image));
       }
     }
@@ -88,7 +92,12 @@ TEST(Embedding, SynchronizationValidationIsClean) {
     Scene s = smallDefaultScene(48, 32, 8);
     s.water.ambient = {0.1, 0.2, 0.3};
     s.sky.radiance = {5, 8, 10};
-    auto r = makeRenderer(*ctx, s, 2);
+    DeviceInfo info = ctx->deviceInfo(2);
+    info.vertexBufferBytes = 1024 * 3 * 48;  // several batches per frame: their barriers are checked too
+    auto created = Renderer::create(info);
+    ASSERT_TRUE(created);
+    std::unique_ptr<Renderer> r = std::move(created.value());
+    ASSERT_TRUE(r->setScene(s));
     HostDepth depth;
     depth.values.assign(48 * 32, 0.99f);
     for (int i = 0; i < 3; ++i) ctx->render(*r, 48, 32, i == 1 ? &depth : nullptr);
@@ -97,6 +106,26 @@ TEST(Embedding, SynchronizationValidationIsClean) {
     ctx->render(*r, 48, 32, &depth);
   }
   EXPECT_EQ(messages->load(), 0);
+}
+
+// A frame needing more triangles than the vertex buffer's budget is emitted and drawn in batches
+// (also what keeps the buffer within maxStorageBufferRange): the image is the single-batch image,
+// bit for bit, since the additive blend order is the slot order either way.
+TEST_F(GpuTest, BatchedFramesEqualOneBatchFrames) {
+  HeadlessContext& ctx = sharedContext();
+  const Scene s = smallDefaultScene(96, 64, 24);
+  const HeadlessContext::Frame whole = renderGpu(s);
+  ASSERT_EQ(whole.stats.batches, 1u);
+  DeviceInfo small = ctx.deviceInfo();
+  small.vertexBufferBytes = 1024 * 3 * 48;  // 1024 triangles per batch
+  auto r = Renderer::create(small);
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r.value()->setScene(s));
+  const HeadlessContext::Frame batched = ctx.render(*r.value(), 96, 64);
+  EXPECT_EQ(batched.stats.trianglesNeeded, whole.stats.trianglesNeeded);
+  EXPECT_EQ(batched.stats.batches, (whole.stats.trianglesNeeded * 5 / 4 + 1023) / 1024);
+  EXPECT_GT(batched.stats.batches, 2u);
+  EXPECT_TRUE(identical(batched.image, whole.image));
 }
 
 // Misuse at the boundary gives an error value that names the problem, never an abort.

@@ -1,7 +1,8 @@
 // lightshafts: the renderer, embeddable in a host Vulkan engine.
 //
 // Lifecycle contract
-//   create(DeviceInfo)  the host's handles must outlive the renderer. No GPU work is recorded.
+//   create(DeviceInfo)  the host's handles must outlive the renderer. Cheap: no GPU work, no pipelines.
+//   setScene(scene)     the first call builds the pipelines (shader compilation: can take seconds).
 //   setScene(scene)     any time between frames; cheap unless the grid resolution or the shading
 //                       variant changes (then buffers/pipelines are rebuilt; old ones are retired
 //                       only after framesInFlight further record() calls).
@@ -44,6 +45,9 @@ struct DeviceInfo {
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;     // host colour target; must support blending
   VkFormat depthFormat = VK_FORMAT_UNDEFINED;               // host depth target (sampled), if any frame passes one
   bool pipelineStatistics = false;  // the device was created with pipelineStatisticsQuery: count fragments
+  // Memory budget of the sub-volume vertex buffer in bytes (0: 256 MiB); also capped by the device's
+  // maxStorageBufferRange. A frame needing more triangles emits and draws them in batches.
+  VkDeviceSize vertexBufferBytes = 0;
   std::function<void(const std::string&)> diagnostics;      // optional: warnings (e.g. buffer growth)
 };
 
@@ -96,7 +100,9 @@ struct FrameStats {
   uint32_t volumes = 0;         // illumination volumes (2 (N-1)^2)
   uint32_t volumesKept = 0;     // volumes that emitted geometry (after culling)
   uint32_t trianglesNeeded = 0; // sub-volume screen triangles the decomposition produced
-  uint32_t triangleCapacity = 0;
+  uint32_t triangleCapacity = 0;  // batches x triangles per batch (the vertex buffer holds one batch)
+  uint32_t batches = 1;           // emit+draw batches recorded (> 1 when a frame needs more triangles
+                                  // than the vertex buffer's budget / maxStorageBufferRange allow)
   bool overflow = false;        // trianglesNeeded > capacity: the frame dropped geometry; the
                                 // capacity grows for the next record(), render the frame again
 };

@@ -13,12 +13,16 @@ DecomposePass::DecomposePass(const PassContext& ctx)
       scan_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kScanCompSpv, {})),
       emit_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kDecomposeCompSpv, {{gpu::kSpecEmit, 1}})) {}
 
-void DecomposePass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
+namespace {
+constexpr auto kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+constexpr auto kRW = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+}  // namespace
+
+void DecomposePass::recordCountAndScan(VkCommandBuffer cmd, const FrameBuffers& fb) const {
   const auto& fn = *ctx_.dev->fn;
   const uint32_t groups = (fb.volumes + gpu::kDecomposeGroupSize - 1) / gpu::kDecomposeGroupSize;
-  constexpr auto kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-  constexpr auto kRW = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-
+  const gpu::BatchPush none{0, 0};  // the count pass declares the block too
+  fn.vkCmdPushConstants(cmd, ctx_.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof none, &none);
   bindCompute(ctx_, cmd, count_.get(), fb.set);
   fn.vkCmdDispatch(cmd, groups, 1, 1);
   VkBufferMemoryBarrier2 toScan = gpu::bufferBarrier(fb.counts, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kCompute, kRW);
@@ -32,7 +36,13 @@ void DecomposePass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
                          VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_2_HOST_BIT,
                          VK_ACCESS_2_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_2_HOST_READ_BIT)};
   gpu::cmdBarriers(*ctx_.dev, cmd, toEmit, 2);
+}
 
+void DecomposePass::recordEmit(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch, uint32_t batchCapacity) const {
+  const auto& fn = *ctx_.dev->fn;
+  const uint32_t groups = (fb.volumes + gpu::kDecomposeGroupSize - 1) / gpu::kDecomposeGroupSize;
+  const gpu::BatchPush window{batch * batchCapacity, (batch + 1) * batchCapacity};
+  fn.vkCmdPushConstants(cmd, ctx_.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof window, &window);
   bindCompute(ctx_, cmd, emit_.get(), fb.set);
   fn.vkCmdDispatch(cmd, groups, 1, 1);
   VkBufferMemoryBarrier2 toDraw = gpu::bufferBarrier(fb.vertices, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,

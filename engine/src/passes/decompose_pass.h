@@ -1,6 +1,7 @@
 // Decomposition pass (compute): count -> scan -> emit (shaders/decompose.comp, scan.comp).
 // Reads: FrameUniforms, surface buffer. Writes: counts (per-volume triangle counts, then offsets),
-// counters (indirect draw arguments + totals), vertices (ShaftVertexGpu, 3 per triangle).
+// counters (indirect draw arguments per batch + totals), vertices (ShaftVertexGpu, 3 per triangle,
+// one batch of triangle slots at a time: recordEmit(batch k) writes slots [k C, (k+1) C)).
 #pragma once
 
 #include "passes/pass.h"
@@ -10,7 +11,8 @@ namespace lightshafts::passes {
 class DecomposePass {
  public:
   explicit DecomposePass(const PassContext& ctx);
-  void record(VkCommandBuffer cmd, const FrameBuffers& fb) const;
+  void recordCountAndScan(VkCommandBuffer cmd, const FrameBuffers& fb) const;
+  void recordEmit(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch, uint32_t batchCapacity) const;
 
  private:
   PassContext ctx_;

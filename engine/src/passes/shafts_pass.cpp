@@ -3,6 +3,8 @@
 #include <lightshafts_spv/shafts_frag.h>
 #include <lightshafts_spv/shafts_vert.h>
 
+#include <cstddef>
+
 #include "interface.h"
 
 namespace lightshafts::passes {
@@ -20,9 +22,10 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);
 }
 
-void ShaftsPass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
+void ShaftsPass::record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch) const {
   bindGraphics(ctx_, cmd, pipeline_.get(), fb.set);
-  ctx_.dev->fn->vkCmdDrawIndirect(cmd, fb.counters, 0, 1, sizeof(VkDrawIndirectCommand));
+  const VkDeviceSize offset = offsetof(gpu::CountersGpu, draws) + VkDeviceSize(batch) * sizeof(gpu::uvec4);
+  ctx_.dev->fn->vkCmdDrawIndirect(cmd, fb.counters, offset, 1, sizeof(VkDrawIndirectCommand));
 }
 
 }  // namespace lightshafts::passes

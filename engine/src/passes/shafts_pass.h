@@ -18,7 +18,8 @@ struct ShaftsVariant {
 class ShaftsPass {
  public:
   ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const ShaftsVariant& variant);
-  void record(VkCommandBuffer cmd, const FrameBuffers& fb) const;
+  // Draws batch `batch` (its indirect arguments in the counters buffer).
+  void record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch) const;
   const ShaftsVariant& variant() const { return variant_; }
 
  private:
