@@ -9,6 +9,8 @@ set(LIGHTSHAFTS_SHADER_SOURCES
   shafts.frag
   composite.vert
   composite.frag
+  conventional.vert
+  conventional.frag
 )
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${gen_dir}/lightshafts_spv)

@@ -12,6 +12,7 @@
 #include "interface.h"
 #include "lightshafts/surface.h"
 #include "passes/composite_pass.h"
+#include "passes/conventional_pass.h"
 #include "passes/decompose_pass.h"
 #include "passes/shafts_pass.h"
 #include "passes/surface_pass.h"
@@ -52,6 +53,7 @@ struct Renderer::Impl {
   std::unique_ptr<passes::DecomposePass> decomposePass;
   std::shared_ptr<passes::ShaftsPass> shaftsPass;
   std::shared_ptr<passes::CompositePass> compositePass;
+  std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
 
   struct Slot {
     gpu::Buffer uniforms;
@@ -60,6 +62,7 @@ struct Renderer::Impl {
     uint64_t boundVersion = ~0ull;
     bool recorded = false;
     uint32_t capacity = 0;
+    bool conventional = false;  // the slot's last frame used the conventional method
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -222,6 +225,8 @@ void Renderer::Impl::applyScene(const Scene& s) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);
   }
+  if (s.render.method == Method::Conventional && !conventionalPass)
+    conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
   hasScene = true;
 }
@@ -299,6 +304,11 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   bindSlot(slot);
   slot.recorded = true;
   slot.capacity = capacity;
+  // Conventional method (passes/conventional_pass.h): the CPU builds the projected tetrahedra here,
+  // at record time; only its draw replaces the surface, decomposition and shafts passes below.
+  const bool conventional = scene.render.method == Method::Conventional;
+  slot.conventional = conventional;
+  if (conventional) conventionalPass->prepare(scene, frame.slot, target.width, target.height);
 
   passes::FrameBuffers fb;
   fb.set = slot.set;
@@ -326,12 +336,12 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   fn.vkCmdPipelineBarrier2(cmd, &dep);
 
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Surface);
-  surfacePass->record(cmd, fb);
+  if (!conventional) surfacePass->record(cmd, fb);
   if (timestamps) {
     timer.end(cmd, frame.slot, gpu::GpuTimer::Surface);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Decomposition);
   }
-  decomposePass->record(cmd, fb);
+  if (!conventional) decomposePass->record(cmd, fb);
   if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Decomposition);
 
   // Host colour target: its layout -> COLOR_ATTACHMENT_OPTIMAL, and back afterwards.
@@ -363,7 +373,8 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   fn.vkCmdSetViewport(cmd, 0, 1, &vp);
   fn.vkCmdSetScissor(cmd, 0, 1, &sc);
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Raster);
-  shaftsPass->record(cmd, fb);
+  if (conventional) conventionalPass->record(cmd, frame.slot);
+  else shaftsPass->record(cmd, fb);
   if (timestamps) {
     timer.end(cmd, frame.slot, gpu::GpuTimer::Raster);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Composite);
@@ -440,6 +451,15 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
   st.overflow = c.trianglesNeeded > slot.capacity;
+  if (slot.conventional) {  // its counters come from the CPU, not from the counters buffer
+    const passes::ConventionalStats& cs = impl_->conventionalPass->stats(slotIndex);
+    st.volumesKept = cs.volumesKept;
+    st.trianglesNeeded = cs.triangles;
+    st.triangleCapacity = cs.triangles;
+    st.tetrahedra = cs.tetrahedra;
+    st.cpuPrepareMs = cs.cpuPrepareMs;
+    st.overflow = false;
+  }
   if (st.overflow) {
     impl_->pendingCapacity = std::max(impl_->pendingCapacity, uint32_t(std::min<uint64_t>(uint64_t(c.trianglesNeeded) * 5 / 4, ~0u)));
     if (impl_->info.diagnostics)

@@ -105,7 +105,16 @@ struct CountersGpu {
   uint pad1;
 };
 
+// Conventional method (Iwasaki et al. 2002, engine/src/passes/conventional_pass.cpp): one vertex of
+// a projected tetrahedron's screen triangle, built on the CPU each frame and read through vertex
+// input (location 0: clip, location 1: colour).
+struct ConventionalVertexGpu {
+  vec4 clip;   // clip-space position (x, y, 0, 1): the CPU clipped at the near plane already
+  vec4 color;  // rgb: in-scattered radiance at this vertex (0 on the silhouette); w = unused
+};
+
 #ifdef __cplusplus
+static_assert(sizeof(ConventionalVertexGpu) == 32);
 static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);

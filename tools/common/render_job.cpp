@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 #include "lightshafts/context.h"
 #include "lightshafts/reference.h"
@@ -14,8 +16,22 @@ namespace lightshafts::tools {
 
 namespace {
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 std::string formatStats(const char* method, const std::string& device, const FrameStats& s, double wallMs) {
-  char buf[512];
+  char buf[640];
+  if (s.tetrahedra > 0 || s.cpuPrepareMs > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "%s on %s: CPU prepare %.2f ms + GPU frame %.2f ms (raster %.2f, composite %.2f), "
+                  "wall %.2f ms; volumes %u, kept %u, tetrahedra %u, screen triangles %u",
+                  method, device.c_str(), s.cpuPrepareMs, s.gpu.frame, s.gpu.raster, s.gpu.composite, wallMs, s.volumes,
+                  s.volumesKept, s.tetrahedra, s.trianglesNeeded);
+    return buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "%s on %s: GPU frame %.2f ms (surface %.2f, decomposition %.2f, raster %.2f, composite %.2f), "
                 "wall %.2f ms; volumes %u, kept %u, sub-volume triangles %u",
@@ -24,7 +40,9 @@ std::string formatStats(const char* method, const std::string& device, const Fra
   return buf;
 }
 
-RenderResult renderProposed(const Scene& scene, const RenderOptions& opt) {
+// The proposed and the conventional method: both through the public Renderer API (the renderer
+// picks the method from scene.render.method).
+RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   ContextOptions co;
   co.validation = opt.validation;
   co.device = opt.device;
@@ -36,7 +54,13 @@ RenderResult renderProposed(const Scene& scene, const RenderOptions& opt) {
   Status s = renderer.value()->setScene(scene);
   if (!s) throw std::runtime_error(s.error().message);
   HeadlessContext::Frame f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
-  for (uint32_t i = 1; i < opt.repeat; ++i) f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+  // Per-frame time as the paper counts it: CPU preparation (conventional) + GPU frame; the
+  // median over frames 2..N (the first pays for shader JIT and buffer growth).
+  std::vector<double> frameMs;
+  for (uint32_t i = 1; i < opt.repeat; ++i) {
+    f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+    frameMs.push_back(f.stats.cpuPrepareMs + f.stats.gpu.frame);
+  }
   if (ctx->validationErrors() > 0)
     throw std::runtime_error(std::to_string(ctx->validationErrors()) + " Vulkan validation messages; last: " +
                              ctx->lastValidationMessage());
@@ -44,7 +68,14 @@ RenderResult renderProposed(const Scene& scene, const RenderOptions& opt) {
   r.image = std::move(f.image);
   r.stats = f.stats;
   r.wallMs = f.wallMs;
-  r.summary = formatStats("proposed", ctx->deviceName(), f.stats, f.wallMs);
+  const bool conventional = scene.render.method == Method::Conventional;
+  r.summary = formatStats(conventional ? "conventional" : "proposed", ctx->deviceName(), f.stats, f.wallMs);
+  if (!frameMs.empty()) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "; median frame (CPU prepare + GPU) over %zu repeats after the first: %.2f ms",
+                  frameMs.size(), median(frameMs));
+    r.summary += buf;
+  }
   return r;
 }
 
@@ -54,7 +85,8 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
   RenderResult r;
   switch (scene.render.method) {
     case Method::Proposed:
-      r = renderProposed(scene, opt);
+    case Method::Conventional:
+      r = renderGpuMethod(scene, opt);
       break;
     case Method::Reference: {
       ReferenceOptions ro;
@@ -72,8 +104,6 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
       r.summary = buf;
       break;
     }
-    case Method::Conventional:
-      throw std::runtime_error("--method conventional is not available in this build yet");
   }
   for (float v : r.image.rgb)
     if (!std::isfinite(v)) throw std::runtime_error("the render produced a non-finite pixel value");

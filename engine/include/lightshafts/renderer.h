@@ -67,6 +67,10 @@ struct FrameStats {
   uint32_t triangleCapacity = 0;
   bool overflow = false;        // trianglesNeeded > capacity: the frame dropped geometry; the
                                 // capacity grows for the next record(), render the frame again
+  // Conventional method (render.method = conventional): trianglesNeeded counts its screen
+  // triangles; it prepares the frame on the CPU inside record(), which takes cpuPrepareMs.
+  uint32_t tetrahedra = 0;      // conventional method: projected tetrahedra drawn
+  double cpuPrepareMs = 0;      // conventional method: CPU time of the frame's preparation [ms]
 };
 
 class Renderer {

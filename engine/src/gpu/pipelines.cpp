@@ -65,6 +65,10 @@ OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache
   stages[1].pSpecializationInfo = si.get();
 
   VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vi.vertexBindingDescriptionCount = uint32_t(desc.vertexBindings.size());
+  vi.pVertexBindingDescriptions = desc.vertexBindings.data();
+  vi.vertexAttributeDescriptionCount = uint32_t(desc.vertexAttributes.size());
+  vi.pVertexAttributeDescriptions = desc.vertexAttributes.data();
   VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
   VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};

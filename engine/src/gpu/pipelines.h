@@ -25,9 +25,12 @@ struct GraphicsPipelineDesc {
   std::vector<SpecConstant> fragmentSpec;
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
   bool additive = true;  // ONE + ONE on colour, alpha untouched
+  // Optional vertex input (empty: vertex pulling from storage buffers).
+  std::vector<VkVertexInputBindingDescription> vertexBindings;
+  std::vector<VkVertexInputAttributeDescription> vertexAttributes;
 };
 
-// No vertex input (vertex pulling), no depth, dynamic viewport/scissor, dynamic rendering.
+// Vertex input as described (none by default), no depth, dynamic viewport/scissor, dynamic rendering.
 OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache, VkPipelineLayout layout,
                                      const GraphicsPipelineDesc& desc);
 

@@ -57,6 +57,9 @@ namespace lightshafts::gpu {
   X(vkCmdDispatch)                      \
   X(vkCmdDraw)                          \
   X(vkCmdDrawIndirect)                  \
+  X(vkCmdDrawIndexed)                   \
+  X(vkCmdBindVertexBuffers)             \
+  X(vkCmdBindIndexBuffer)               \
   X(vkCmdPipelineBarrier2)              \
   X(vkCmdBeginRendering)                \
   X(vkCmdEndRendering)                  \
