@@ -19,3 +19,4 @@ endfunction()
 
 lightshafts_tool(lightshafts-render render)
 lightshafts_tool(lightshafts-compare compare)
+lightshafts_tool(lightshafts-paper-plot paper_plot)

@@ -22,7 +22,7 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
       ->check(CLI::Range(1e-9, 0.1));
   app.add_option("--device", opt.device, "Vulkan device: name substring or index (also LIGHTSHAFTS_DEVICE)");
   app.add_flag("--validation", opt.validation, "Enable the Khronos validation layer (also LIGHTSHAFTS_VALIDATION=1)");
-  app.add_option("--repeat", opt.repeat, "GPU methods: render N frames and report the last (the first pays for shader JIT)")
+  app.add_option("--repeat", opt.repeat, "GPU methods: render N frames and report the last, and the median frame time (CPU prepare + GPU) of frames 2..N (the first pays for shader JIT)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
 }

@@ -56,10 +56,12 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   HeadlessContext::Frame f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
   // Per-frame time as the paper counts it: CPU preparation (conventional) + GPU frame; the
   // median over frames 2..N (the first pays for shader JIT and buffer growth).
-  std::vector<double> frameMs;
+  std::vector<double> frameMs, cpuMs, gpuMs;
   for (uint32_t i = 1; i < opt.repeat; ++i) {
     f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
     frameMs.push_back(f.stats.cpuPrepareMs + f.stats.gpu.frame);
+    cpuMs.push_back(f.stats.cpuPrepareMs);
+    gpuMs.push_back(f.stats.gpu.frame);
   }
   if (ctx->validationErrors() > 0)
     throw std::runtime_error(std::to_string(ctx->validationErrors()) + " Vulkan validation messages; last: " +
@@ -71,9 +73,9 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   const bool conventional = scene.render.method == Method::Conventional;
   r.summary = formatStats(conventional ? "conventional" : "proposed", ctx->deviceName(), f.stats, f.wallMs);
   if (!frameMs.empty()) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "; median frame (CPU prepare + GPU) over %zu repeats after the first: %.2f ms",
-                  frameMs.size(), median(frameMs));
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "; median over %zu frames after the first: frame %.2f ms (CPU prepare %.2f, GPU %.2f)",
+                  frameMs.size(), median(frameMs), median(cpuMs), median(gpuMs));
     r.summary += buf;
   }
   return r;

@@ -53,11 +53,14 @@ using reference::operator+;
 using reference::operator-;
 using reference::operator*;
 
+constexpr uint32_t kNone = ~0u;
+
 struct TetVertex {
   Vec3 view;      // view-space position (r.(x-e), u.(x-e), f.(x-e))
   Vec3 coord;     // volume coordinates (w1, w2, s)
   Rgb g{};        // scattered intensity per unit length toward the eye [W m^-3 sr^-1]
-  uint32_t index; // thin (silhouette) vertex in the vertex buffer, radiance 0
+  uint32_t index = kNone;  // thin (silhouette) vertex in the vertex buffer, radiance 0
+  uint32_t ray = kNone;    // or: the ray-level point it is (its thin vertex is made on first use)
 };
 
 class Builder {
@@ -83,13 +86,13 @@ class Builder {
     const uint32_t levels = slabs_ + 1;
     surface_.resize(size_t(n) * n);
     for (uint32_t k = 0; k < n * n; ++k) surface_[k] = model_.vertex(k);
-    // Thin vertices: every ray at every level, radiance 0 (unreferenced ones behind the near plane
-    // are written too, with w = 1, and never drawn).
+    // Every ray at every level; a point gets its thin vertex (radiance 0) when a drawn
+    // tetrahedron first uses it, so that culled geometry is never uploaded.
     verts_.clear();
     indices_.clear();
     rayView_.resize(size_t(n) * n * levels);
     rayS_.resize(size_t(n) * n * levels);
-    verts_.resize(size_t(n) * n * levels);
+    rayIndex_.assign(size_t(n) * n * levels, kNone);
     for (uint32_t k = 0; k < n * n; ++k) {
       const SurfaceVertex& sv = surface_[k];
       const double sMax = std::min(sCut_, length(sv.position - eye_) + maxDistance_);
@@ -98,7 +101,6 @@ class Builder {
         const double s = j == slabs_ ? sMax : sMax * double(j) / double(slabs_);
         rayS_[id] = s;
         rayView_[id] = toView(sv.position + s * sv.refracted);
-        verts_[id] = thinVertex(rayView_[id]);
       }
     }
     ConventionalStats st;
@@ -188,7 +190,7 @@ class Builder {
     t.view = rayView_[id];
     t.coord = {corner[0], corner[1], rayS_[id]};
     t.g = intensity(t.coord, t.view);
-    t.index = uint32_t(id);
+    t.ray = uint32_t(id);
     return t;
   }
 
@@ -299,6 +301,16 @@ class Builder {
     return faces_.size() >= 4;
   }
 
+  uint32_t vertexIndex(const TetVertex& v) {
+    if (v.ray == kNone) return v.index;
+    uint32_t& i = rayIndex_[v.ray];
+    if (i == kNone) {
+      i = uint32_t(verts_.size());
+      verts_.push_back(thinVertex(v.view));
+    }
+    return i;
+  }
+
   static double orient2(const Vec2& a, const Vec2& b, const Vec2& c) {
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
   }
@@ -378,8 +390,8 @@ class Builder {
     verts_.push_back(screenVertex(apex[0], apex[1], color));
     for (int i = 0; i < regions; ++i) {
       indices_.push_back(thick);
-      indices_.push_back(t[fan[i][0]].index);
-      indices_.push_back(t[fan[i][1]].index);
+      indices_.push_back(vertexIndex(t[fan[i][0]]));
+      indices_.push_back(vertexIndex(t[fan[i][1]]));
     }
     ++st.tetrahedra;
   }
@@ -394,6 +406,7 @@ class Builder {
   std::vector<std::vector<uint32_t>> faces_;
   std::vector<Vec3> rayView_;
   std::vector<double> rayS_;
+  std::vector<uint32_t> rayIndex_;
   reference::Volume volume_{};
   Vec3 eye_, f_, r_, u_;
   double tanX_ = 1, tanY_ = 1, maxDistance_ = 0, near_ = 1e-3, sCut_ = 0;
