@@ -105,4 +105,20 @@ TEST_F(RenderCli, RendersSmallImageToExrAndPng) {
   EXPECT_NE(r.out.find("GPU frame"), std::string::npos) << r.out;
 }
 
+// The conventional method through the CLI: renders, prints its CPU and GPU times and counters, and
+// the median of repeated frames; a slab count out of range is bad input.
+TEST_F(RenderCli, ConventionalMethodRendersAndPrintsStats) {
+  const fs::path png = dir_ / "c.png";
+  const ToolRun r = runTool("--method conventional --slabs 4 --repeat 3 --width 48 --height 32 --resolution 16 --validation --png " +
+                            png.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(png));
+  for (const char* s : {"conventional on", "CPU prepare", "GPU frame", "tetrahedra", "median over 2 frames"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << ": " << r.out;
+  const ToolRun bad = runTool("--method conventional --slabs 0 --png " + (dir_ / "b.png").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("slabs"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(dir_ / "b.png"));
+}
+
 }  // namespace
