@@ -7,10 +7,11 @@
 # Environment (defaults = the paper's setting where it fits):
 #   GRID=256            surface vertices per side (256 x 256 x 2 triangles in the paper)
 #   TIME_SIZE=640x480   image size of the timed runs
-#   ERROR_SIZE=320x240  image size of the error runs against the CPU reference
-#   REPEAT=4            frames per timed run; the median of frames 2..REPEAT is reported
-#   SLABS="1 2 4 8 16 32 64 128"   slab counts of the conventional method
+#   ERROR_SIZE=160x120  image size of the error runs against the CPU reference
+#   REPEAT=3            frames per timed run; the median of frames 2..REPEAT is reported
+#   SLABS="1 4 16 64 256"   slab counts of the conventional method
 #   THREADS=0           reference worker threads (0 = all cores)
+#   SCENE=              a scene file instead of the built-in default scene
 #
 # Writes OUT_DIR/table.tsv (one row per method and slab count: median frame time, CPU prepare,
 # GPU frame, raster, pieces (tetrahedra, or the proposed method's sub-volume triangles), relative RMSE and mean ratio against the reference), the images,
@@ -21,10 +22,12 @@ BUILD=${1:-build}
 OUT=${2:-paper-table-out}
 GRID=${GRID:-256}
 TIME_SIZE=${TIME_SIZE:-640x480}
-ERROR_SIZE=${ERROR_SIZE:-320x240}
-REPEAT=${REPEAT:-4}
-SLABS=${SLABS:-"1 2 4 8 16 32 64 128"}
+ERROR_SIZE=${ERROR_SIZE:-160x120}
+REPEAT=${REPEAT:-3}
+SLABS=${SLABS:-"1 4 16 64 256"}
 THREADS=${THREADS:-0}
+SCENE_ARGS=()
+[ -n "${SCENE:-}" ] && SCENE_ARGS=(--scene "$SCENE")
 R="$BUILD/bin/lightshafts-render"
 C="$BUILD/bin/lightshafts-compare"
 mkdir -p "$OUT"
@@ -37,17 +40,18 @@ mean() { iinfo --stats "$1" | awk '/Stats Avg/ { print ($3 + $4 + $5) / 3 }'; }
 field() { sed -n "s/.*$1 \([0-9.]*\).*/\1/p" <<<"$2" | head -1; }
 
 echo "== reference at $ERROR_SIZE, grid $GRID" | tee -a "$LOG"
-"$R" --method reference --threads "$THREADS" --resolution "$GRID" --width "$ew" --height "$eh" \
+"$R" "${SCENE_ARGS[@]}" --method reference --threads "$THREADS" --resolution "$GRID" --width "$ew" --height "$eh" \
   --out "$OUT/reference.exr" 2>&1 | tr '\r' '\n' | grep -v '^reference: ' | tee -a "$LOG"
 refMean=$(mean "$OUT/reference.exr")
 
 printf 'method\tslabs\tframe_ms\tcpu_prepare_ms\tgpu_ms\traster_ms\tpieces\trel_rmse\tmean_ratio\n' > "$OUT/table.tsv"
-run() {  # run METHOD SLABS
-  local method=$1 k=$2 tag=$1
-  local extra=(--method "$method")
-  if [ "$method" = conventional ]; then
+run() {  # run LABEL SLABS RENDER_ARGS...
+  local label=$1 k=$2 tag=$1
+  shift 2
+  local extra=("$@")
+  if [ "$label" = conventional ]; then
     extra+=(--slabs "$k")
-    tag="$method-$k"
+    tag="$label-$k"
   fi
   echo "== $tag timed at $TIME_SIZE" | tee -a "$LOG"
   local line
@@ -66,9 +70,13 @@ run() {  # run METHOD SLABS
   cmp=$("$C" "$OUT/$tag.exr" "$OUT/reference.exr" | tee -a "$LOG")
   rmse=$(awk '/relative RMSE/ { print $3 }' <<<"$cmp")
   m=$(awk -v a="$(mean "$OUT/$tag.exr")" -v b="$refMean" 'BEGIN { printf "%.4f", a / b }')
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$method" "$k" "$frame" "${cpu:-0}" "$gpu" "$raster" "$tets" "$rmse" "$m" \
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$label" "$k" "$frame" "${cpu:-0}" "$gpu" "$raster" "$tets" "$rmse" "$m" \
     | tee -a "$OUT/table.tsv"
 }
-run proposed 0
-for k in $SLABS; do run conventional "$k"; done
+run proposed 0 "${SCENE_ARGS[@]}" --method proposed
+# The proposed method coarsened to one piece per volume (no splitting at foci or where the rays
+# spread): a cheaper point of the proposed method, near the conventional method's error.
+"$R" "${SCENE_ARGS[@]}" --print-scene | sed 's/"split_foci": true/"split_foci": false/' > "$OUT/unsplit.json"
+run proposed-unsplit 0 --scene "$OUT/unsplit.json" --method proposed --shape-tolerance 100 --focus-tolerance 100
+for k in $SLABS; do run conventional "$k" "${SCENE_ARGS[@]}" --method conventional; done
 echo "wrote $OUT/table.tsv"
