@@ -197,6 +197,7 @@ void Renderer::Impl::ensureVertexCapacity(uint32_t triangles) {
 
 void Renderer::Impl::applyScene(const Scene& s) {
   validateScene(s);
+  if (s.render.method == Method::Conventional) passes::ConventionalPass::checkScene(s);  // before any change
   const uint32_t n = s.surface.resolution;
   if (n != gridN) {
     retire(std::move(surface));
@@ -208,7 +209,8 @@ void Renderer::Impl::applyScene(const Scene& s) {
                                            gpu::MemoryKind::DeviceLocal, "volume counts");
     gridN = n;
     ++version;
-    if (!vertices) ensureVertexCapacity(volumes * kTrianglesPerVolumeGuess);
+    // (the conventional method does not use it: the minimum; it grows on overflow if the method changes)
+    if (!vertices) ensureVertexCapacity(s.render.method == Method::Conventional ? 0 : volumes * kTrianglesPerVolumeGuess);
   }
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;

@@ -127,5 +127,20 @@ TEST_F(GpuTest, ConventionalAndProposedMatchReferenceOnWaves) {
   RecordProperty("proposedMeanRatio", std::to_string(prop.meanA / prop.meanB));
 }
 
+// A grid x slab count beyond the method's memory limit is refused by setScene with the key named,
+// before anything is allocated (600^2 rays x 257 levels would need about 3.3 GB on the CPU).
+TEST_F(GpuTest, ConventionalRefusesTooManySlabPoints) {
+  Scene s = smallDefaultScene(96, 64, 600);
+  s.render.method = Method::Conventional;
+  s.render.slabs = 256;
+  auto renderer = Renderer::create(sharedContext().deviceInfo());
+  ASSERT_TRUE(renderer);
+  const Status st = renderer.value()->setScene(s);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("render.slabs"), std::string::npos) << st.error().message;
+  s.render.slabs = 8;  // 600^2 x 9 points: accepted
+  EXPECT_TRUE(renderer.value()->setScene(s));
+}
+
 }  // namespace
 }  // namespace lightshafts::testing

@@ -23,9 +23,13 @@
 // space, but are interpolated linearly from the thick vertex to the silhouette.
 //
 // Limits. The view ray is cut at max_distance only at the thick vertex (its segment is clipped
-// there and the result interpolated). Tetrahedra crossing the near plane (view depth kNearPlane)
-// are clipped by it and the clipped polyhedron (a tetrahedron or a prism) is re-split into
-// tetrahedra, each drawn as above; only the light within kNearPlane of the eye is lost.
+// there and the result interpolated). Tetrahedra wholly outside one frustum plane, or unlit at all
+// four vertices, are culled. Tetrahedra crossing the near plane (view depth kNearPlane) are clipped
+// by it and by the frustum's side planes widened by 5% (so that no vertex projects far off screen,
+// where interpolating to a zero-thickness silhouette would spread the thick vertex's radiance over
+// the whole view), and the convex remainder is re-split into tetrahedra, each drawn as above; only
+// the light within kNearPlane of the eye is lost. Those near the eye are still the least accurate.
+// The CPU work is single-threaded, as in the paper.
 #include "passes/conventional_pass.h"
 
 #include <lightshafts_spv/conventional_frag.h>
@@ -37,6 +41,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
 
 #include "lightshafts/surface.h"
 #include "reference/reference_model.h"
@@ -415,6 +420,15 @@ class Builder {
 
 }  // namespace
 
+void ConventionalPass::checkScene(const Scene& scene) {
+  const uint64_t n = scene.surface.resolution, k = std::max<uint32_t>(scene.render.slabs, 1);
+  const uint64_t points = n * n * (k + 1);
+  if (points > kMaxRayPoints)
+    throw SceneError("render.slabs: the conventional method cuts " + std::to_string(n * n) + " rays into " +
+                     std::to_string(k) + " slabs, " + std::to_string(points) + " points, more than its limit of " +
+                     std::to_string(kMaxRayPoints) + "; lower render.slabs or surface.resolution");
+}
+
 ConventionalPass::ConventionalPass(const PassContext& ctx, VkFormat colorFormat, uint32_t slots)
     : ctx_(ctx), slots_(slots) {
   gpu::GraphicsPipelineDesc d;
@@ -429,6 +443,7 @@ ConventionalPass::ConventionalPass(const PassContext& ctx, VkFormat colorFormat,
 
 void ConventionalPass::prepare(const Scene& scene, uint32_t slotIndex, uint32_t width, uint32_t height) {
   const auto t0 = std::chrono::steady_clock::now();
+  checkScene(scene);
   Slot& slot = slots_.at(slotIndex);
   Builder builder(scene, width, height, vertexScratch_, indexScratch_);
   slot.stats = builder.build();

@@ -26,6 +26,10 @@ struct ConventionalStats {
 class ConventionalPass {
  public:
   ConventionalPass(const PassContext& ctx, VkFormat colorFormat, uint32_t slots);
+  // Throws SceneError when the scene's grid x slabs would need more CPU memory than this method
+  // allows itself (kMaxRayPoints ray points, about 36 bytes each).
+  static void checkScene(const Scene& scene);
+  static constexpr uint64_t kMaxRayPoints = uint64_t(64) << 20;
   // CPU: builds the frame's geometry for `scene` into the slot's host-visible buffers (grown as
   // needed; the slot must not be in flight). Throws gpu::VulkanError on allocation failure.
   void prepare(const Scene& scene, uint32_t slot, uint32_t width, uint32_t height);
