@@ -22,9 +22,10 @@ double median(std::vector<double> v) {
   return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string formatStats(const char* method, const std::string& device, const FrameStats& s, double wallMs) {
+std::string formatStats(const char* method, const std::string& device, const FrameStats& s, double wallMs,
+                        bool conventional) {
   char buf[640];
-  if (s.tetrahedra > 0 || s.cpuPrepareMs > 0) {
+  if (conventional) {
     std::snprintf(buf, sizeof buf,
                   "%s on %s: CPU prepare %.2f ms + GPU frame %.2f ms (raster %.2f, composite %.2f), "
                   "wall %.2f ms; volumes %u, kept %u, tetrahedra %u, screen triangles %u",
@@ -71,7 +72,7 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   r.stats = f.stats;
   r.wallMs = f.wallMs;
   const bool conventional = scene.render.method == Method::Conventional;
-  r.summary = formatStats(conventional ? "conventional" : "proposed", ctx->deviceName(), f.stats, f.wallMs);
+  r.summary = formatStats(conventional ? "conventional" : "proposed", ctx->deviceName(), f.stats, f.wallMs, conventional);
   if (!frameMs.empty()) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "; median over %zu frames after the first: frame %.2f ms (CPU prepare %.2f, GPU %.2f)",

@@ -71,8 +71,9 @@ struct TetVertex {
 class Builder {
  public:
   Builder(const Scene& scene, uint32_t width, uint32_t height, std::vector<gpu::ConventionalVertexGpu>& verts,
-          std::vector<uint32_t>& indices)
-      : scene_(scene), model_(scene), optics_(reference::makeOptics(scene)), verts_(verts), indices_(indices) {
+          std::vector<uint32_t>& indices, std::vector<ConventionalBatch>& batches)
+      : scene_(scene), model_(scene), optics_(reference::makeOptics(scene)), verts_(verts), indices_(indices),
+        batches_(batches) {
     const Camera& cam = scene.camera;
     eye_ = cam.position;
     f_ = normalize(cam.lookAt - cam.position);
@@ -95,6 +96,8 @@ class Builder {
     // tetrahedron first uses it, so that culled geometry is never uploaded.
     verts_.clear();
     indices_.clear();
+    batches_.assign(1, ConventionalBatch{});
+    batchBase_ = 0;
     rayView_.resize(size_t(n) * n * levels);
     rayS_.resize(size_t(n) * n * levels);
     rayIndex_.assign(size_t(n) * n * levels, kNone);
@@ -150,6 +153,7 @@ class Builder {
       }
       if (st.tetrahedra > tetsBefore) ++st.volumesKept;
     }
+    batches_.back().indexCount = uint32_t(indices_.size()) - batches_.back().firstIndex;
     st.triangles = uint32_t(indices_.size() / 3);
     return st;
   }
@@ -211,6 +215,12 @@ class Builder {
       lit = lit || v.g[0] > 0.0 || v.g[1] > 0.0 || v.g[2] > 0.0;
     }
     if (outMask != 0 || !lit) return;
+    // A new batch well before the index values reach 2^24 (one clipped tetrahedron adds < 100).
+    if (verts_.size() - batchBase_ > (size_t(1) << 24) - 4096) {
+      batches_.back().indexCount = uint32_t(indices_.size()) - batches_.back().firstIndex;
+      batchBase_ = verts_.size();
+      batches_.push_back({uint32_t(indices_.size()), 0, int32_t(batchBase_)});
+    }
     if (behind == 0) {
       projected(t, st);
       return;
@@ -307,13 +317,13 @@ class Builder {
   }
 
   uint32_t vertexIndex(const TetVertex& v) {
-    if (v.ray == kNone) return v.index;
+    if (v.ray == kNone) return v.index - uint32_t(batchBase_);
     uint32_t& i = rayIndex_[v.ray];
-    if (i == kNone) {
+    if (i == kNone || i < batchBase_) {  // not yet made, or made for an earlier batch
       i = uint32_t(verts_.size());
       verts_.push_back(thinVertex(v.view));
     }
-    return i;
+    return i - uint32_t(batchBase_);
   }
 
   static double orient2(const Vec2& a, const Vec2& b, const Vec2& c) {
@@ -394,7 +404,7 @@ class Builder {
     const uint32_t thick = uint32_t(verts_.size());
     verts_.push_back(screenVertex(apex[0], apex[1], color));
     for (int i = 0; i < regions; ++i) {
-      indices_.push_back(thick);
+      indices_.push_back(thick - uint32_t(batchBase_));
       indices_.push_back(vertexIndex(t[fan[i][0]]));
       indices_.push_back(vertexIndex(t[fan[i][1]]));
     }
@@ -406,6 +416,8 @@ class Builder {
   reference::Optics optics_;
   std::vector<gpu::ConventionalVertexGpu>& verts_;
   std::vector<uint32_t>& indices_;
+  std::vector<ConventionalBatch>& batches_;
+  size_t batchBase_ = 0;
   std::vector<SurfaceVertex> surface_;
   std::vector<TetVertex> pool_;                  // clipping scratch
   std::vector<std::vector<uint32_t>> faces_;
@@ -445,7 +457,7 @@ void ConventionalPass::prepare(const Scene& scene, uint32_t slotIndex, uint32_t 
   const auto t0 = std::chrono::steady_clock::now();
   checkScene(scene);
   Slot& slot = slots_.at(slotIndex);
-  Builder builder(scene, width, height, vertexScratch_, indexScratch_);
+  Builder builder(scene, width, height, vertexScratch_, indexScratch_, batchScratch_);
   slot.stats = builder.build();
   // Upload into the slot's host-visible buffers (the slot is not in flight: the host waited for it).
   const VkDeviceSize vBytes = vertexScratch_.size() * sizeof(gpu::ConventionalVertexGpu);
@@ -462,20 +474,21 @@ void ConventionalPass::prepare(const Scene& scene, uint32_t slotIndex, uint32_t 
   }
   std::memcpy(slot.vertices.mapped(), vertexScratch_.data(), vBytes);
   if (!indexScratch_.empty()) std::memcpy(slot.indices.mapped(), indexScratch_.data(), indexScratch_.size() * sizeof(uint32_t));
-  slot.indexCount = uint32_t(indexScratch_.size());
+  slot.batches = batchScratch_;
   slot.stats.cpuPrepareMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void ConventionalPass::record(VkCommandBuffer cmd, uint32_t slotIndex) const {
   const Slot& slot = slots_.at(slotIndex);
-  if (slot.indexCount == 0) return;
+  if (std::none_of(slot.batches.begin(), slot.batches.end(), [](const ConventionalBatch& b) { return b.indexCount > 0; })) return;
   const auto& fn = *ctx_.dev->fn;
   fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_.get());
   const VkBuffer vb = slot.vertices.handle();
   const VkDeviceSize offset = 0;
   fn.vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
   fn.vkCmdBindIndexBuffer(cmd, slot.indices.handle(), 0, VK_INDEX_TYPE_UINT32);
-  fn.vkCmdDrawIndexed(cmd, slot.indexCount, 1, 0, 0, 0);
+  for (const ConventionalBatch& b : slot.batches)
+    if (b.indexCount > 0) fn.vkCmdDrawIndexed(cmd, b.indexCount, 1, b.firstIndex, b.vertexOffset, 0);
 }
 
 }  // namespace lightshafts::passes

@@ -23,6 +23,13 @@ struct ConventionalStats {
   uint32_t clipped = 0;      // tetrahedra that crossed the near plane and were clipped
 };
 
+// Draws of one frame: index values stay below 2^24 (the limit without fullDrawIndexUint32), each
+// batch's indices are relative to its first vertex.
+struct ConventionalBatch {
+  uint32_t firstIndex = 0, indexCount = 0;
+  int32_t vertexOffset = 0;
+};
+
 class ConventionalPass {
  public:
   ConventionalPass(const PassContext& ctx, VkFormat colorFormat, uint32_t slots);
@@ -40,7 +47,7 @@ class ConventionalPass {
  private:
   struct Slot {
     gpu::Buffer vertices, indices;
-    uint32_t indexCount = 0;
+    std::vector<ConventionalBatch> batches;
     ConventionalStats stats;
   };
   PassContext ctx_;
@@ -48,6 +55,7 @@ class ConventionalPass {
   std::vector<Slot> slots_;
   std::vector<gpu::ConventionalVertexGpu> vertexScratch_;  // reused across frames
   std::vector<uint32_t> indexScratch_;
+  std::vector<ConventionalBatch> batchScratch_;
 };
 
 }  // namespace lightshafts::passes
