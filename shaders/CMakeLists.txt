@@ -45,5 +45,7 @@ lightshafts_embed_shaders(lightshafts_shaders lightshafts_spv ${CMAKE_CURRENT_SO
   shafts.frag
   composite.vert
   composite.frag
+  conventional.vert
+  conventional.frag
 )
 target_include_directories(lightshafts_shaders INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shared>)

@@ -13,6 +13,7 @@
 #include "interface.h"
 #include "lightshafts/surface.h"
 #include "passes/composite_pass.h"
+#include "passes/conventional_pass.h"
 #include "passes/decompose_pass.h"
 #include "passes/shafts_pass.h"
 #include "passes/surface_pass.h"
@@ -55,6 +56,7 @@ struct Renderer::Impl {
   std::unique_ptr<passes::DecomposePass> decomposePass;
   std::shared_ptr<passes::ShaftsPass> shaftsPass;
   std::shared_ptr<passes::CompositePass> compositePass;
+  std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
   bool trivialShading = false;
 
   // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
@@ -74,6 +76,7 @@ struct Renderer::Impl {
     gpu::OwnedQueryPool statistics;  // shafts pass: vertex, clipping, fragment invocations
     bool statisticsRecorded = false;
     double cpuRecordMs = 0;
+    bool conventional = false;  // the slot's last frame used the conventional method
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -248,6 +251,7 @@ void Renderer::Impl::ensureVertexCapacity(uint32_t triangles) {
 
 void Renderer::Impl::applyScene(const Scene& s) {
   validateScene(s);
+  if (s.render.method == Method::Conventional) passes::ConventionalPass::checkScene(s);  // before any change
   const uint32_t n = s.surface.resolution;
   if (n != gridN) {
     retire(std::move(surface));
@@ -259,10 +263,13 @@ void Renderer::Impl::applyScene(const Scene& s) {
                                            gpu::MemoryKind::DeviceLocal, "volume counts");
     gridN = n;
     ++version;
-    if (!vertices) ensureVertexCapacity(volumes * kTrianglesPerVolumeGuess);
+    // (the conventional method does not use it: the minimum; it grows on overflow if the method changes)
+    if (!vertices) ensureVertexCapacity(s.render.method == Method::Conventional ? 0 : volumes * kTrianglesPerVolumeGuess);
   }
   if (!surfacePass) surfacePass = std::make_unique<passes::SurfacePass>(passCtx);
   if (!decomposePass) decomposePass = std::make_unique<passes::DecomposePass>(passCtx);
+  if (s.render.method == Method::Conventional && !conventionalPass)
+    conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
   hasScene = true;
   ensureVariants(compositePass ? compositePass->variant().depth : false);
@@ -436,6 +443,11 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   else bindDepth(slot, dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
   slot.recorded = true;
   slot.capacity = capacity * batches;
+  // Conventional method (passes/conventional_pass.h): the CPU builds the projected tetrahedra here,
+  // at record time; only its draw replaces the surface, decomposition and shafts passes below.
+  const bool conventional = scene.render.method == Method::Conventional;
+  slot.conventional = conventional;
+  if (conventional) conventionalPass->prepare(scene, frame.slot, target.width, target.height);
 
   passes::FrameBuffers fb;
   fb.set = slot.set;
@@ -475,13 +487,15 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   }
 
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Surface);
-  surfacePass->record(cmd, fb);
+  if (!conventional) surfacePass->record(cmd, fb);
   if (timestamps) {
     timer.end(cmd, frame.slot, gpu::GpuTimer::Surface);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Decomposition);
   }
-  decomposePass->recordCountAndScan(cmd, fb);
-  decomposePass->recordEmit(cmd, fb, 0, capacity);
+  if (!conventional) {
+    decomposePass->recordCountAndScan(cmd, fb);
+    decomposePass->recordEmit(cmd, fb, 0, capacity);
+  }
   if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Decomposition);
 
   // Host colour target: its layout -> COLOR_ATTACHMENT_OPTIMAL, and back afterwards.
@@ -535,7 +549,7 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   // one batch the raster scope includes the later batches' emit dispatches.
   if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Raster);
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
-  for (uint32_t b = 0; b < batches; ++b) {
+  for (uint32_t b = 0; b < (conventional ? 1 : batches); ++b) {
     if (b > 0) {
       VkMemoryBarrier2 between[2] = {{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_MEMORY_BARRIER_2}};
       between[0].srcStageMask = VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT;  // WAR on the vertex buffer
@@ -552,7 +566,8 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
       decomposePass->recordEmit(cmd, fb, b, capacity);
     }
     beginScope();
-    shaftsPass->record(cmd, fb, b);
+    if (conventional) conventionalPass->record(cmd, frame.slot);
+    else shaftsPass->record(cmd, fb, b);
     fn.vkCmdEndRendering(cmd);
   }
   if (slot.statistics) fn.vkCmdEndQuery(cmd, slot.statistics.get(), 0);
@@ -666,6 +681,16 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
   st.batches = slot.capacity / std::max<uint32_t>(impl_->capacity, 1);
+  if (slot.conventional) {  // its counters come from the CPU, not from the counters buffer
+    const passes::ConventionalStats& cs = impl_->conventionalPass->stats(slotIndex);
+    st.volumesKept = cs.volumesKept;
+    st.trianglesNeeded = cs.triangles;
+    st.triangleCapacity = cs.triangles;
+    st.tetrahedra = cs.tetrahedra;
+    st.cpuPrepareMs = cs.cpuPrepareMs;
+    st.overflow = false;
+    st.batches = 1;
+  }
   st.overflow = c.trianglesNeeded > slot.capacity;
   st.cpuRecordMs = slot.cpuRecordMs;
   if (slot.statisticsRecorded) {
