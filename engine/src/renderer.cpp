@@ -543,6 +543,18 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     fn.vkCmdSetViewport(cmd, 0, 1, &vp);
     fn.vkCmdSetScissor(cmd, 0, 1, &sc);
   };
+  // Additive blends of one rendering scope before the next scope's (a new render pass instance).
+  VkMemoryBarrier2 blendsAcrossScopes{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+  blendsAcrossScopes.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+  blendsAcrossScopes.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+  blendsAcrossScopes.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+  blendsAcrossScopes.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+  auto memoryBarriers = [&](const VkMemoryBarrier2* b, uint32_t n) {
+    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    d.memoryBarrierCount = n;
+    d.pMemoryBarriers = b;
+    fn.vkCmdPipelineBarrier2(cmd, &d);
+  };
   // Batches: batch 0 was emitted above; each further batch waits for the previous draw's reads of
   // the vertex buffer, is emitted, and drawn in a rendering scope of its own (additive, so the
   // order of the scopes is the order of the slots: the image stays reproducible). With more than
@@ -551,18 +563,12 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
   for (uint32_t b = 0; b < (conventional ? 1 : batches); ++b) {
     if (b > 0) {
-      VkMemoryBarrier2 between[2] = {{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_MEMORY_BARRIER_2}};
+      VkMemoryBarrier2 between[2] = {blendsAcrossScopes, blendsAcrossScopes};
       between[0].srcStageMask = VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT;  // WAR on the vertex buffer
+      between[0].srcAccessMask = VK_ACCESS_2_NONE;
       between[0].dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
       between[0].dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-      between[1].srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;  // blends across scopes
-      between[1].srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-      between[1].dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-      between[1].dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-      VkDependencyInfo bd{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-      bd.memoryBarrierCount = 2;
-      bd.pMemoryBarriers = between;
-      fn.vkCmdPipelineBarrier2(cmd, &bd);
+      memoryBarriers(between, 2);
       decomposePass->recordEmit(cmd, fb, b, capacity);
     }
     beginScope();
@@ -577,15 +583,7 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Composite);
   }
   if (compositePass->variant().ambient || compositePass->variant().surfaceTerm) {
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    mb.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    mb.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    mb.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    VkDependencyInfo md{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    md.memoryBarrierCount = 1;
-    md.pMemoryBarriers = &mb;
-    fn.vkCmdPipelineBarrier2(cmd, &md);
+    memoryBarriers(&blendsAcrossScopes, 1);
     beginScope();
     compositePass->record(cmd, fb);
     fn.vkCmdEndRendering(cmd);

@@ -20,8 +20,10 @@ fs::path dataDir() {
   return d ? fs::path(d) : fs::path(__FILE__).parent_path().parent_path() / "data";
 }
 
-ToolRun runTool(const std::string& tool, const std::string& args) {
-  const std::string cmd = (binDir() / tool).string() + " " + args + " 2>&1";
+ToolRun runTool(const std::string& tool, const std::string& args) { return runCommand((binDir() / tool).string() + " " + args); }
+
+ToolRun runCommand(const std::string& commandLine) {
+  const std::string cmd = commandLine + " 2>&1";
   ToolRun r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;

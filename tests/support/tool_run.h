@@ -14,6 +14,8 @@ struct ToolRun {
   std::string out;  // stdout + stderr
 };
 
+// Runs `<command line> 2>&1` through the shell.
+ToolRun runCommand(const std::string& commandLine);
 // Runs `<bin dir>/<tool> <args> 2>&1` through the shell.
 ToolRun runTool(const std::string& tool, const std::string& args);
 

@@ -25,17 +25,8 @@ using lightshafts::testing::ToolRun;
 
 namespace {
 
-// Runs any shell command line (runTool of tool_run.h runs one built tool; these need xvfb-run/env).
-ToolRun run(const std::string& cmd) {
-  ToolRun r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// Any shell command line (xvfb-run, env): runCommand of tool_run.h.
+ToolRun run(const std::string& cmd) { return lightshafts::testing::runCommand(cmd); }
 
 bool haveXvfbRun() { return run("command -v xvfb-run").code == 0; }
 

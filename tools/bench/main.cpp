@@ -342,29 +342,12 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         return fail(std::string("--preset: ") + e.what());
       }
-      tools::RenderOptions ro = o.render;
-      auto resolved = [&]() -> std::optional<Scene> {
-        // resolveScene loads from a path; apply the same overrides to the preset here.
-        try {
-          if (ro.width) s.camera.width = *ro.width;
-          if (ro.height) s.camera.height = *ro.height;
-          if (ro.resolution) s.surface.resolution = *ro.resolution;
-          if (ro.time) s.surface.time = *ro.time;
-          if (ro.segments) s.render.segments = *ro.segments;
-          if (ro.slabs) s.render.slabs = *ro.slabs;
-          if (ro.shapeTolerance) s.render.shapeTolerance = *ro.shapeTolerance;
-          if (ro.focusTolerance) s.render.focusTolerance = *ro.focusTolerance;
-          if (!ro.method.empty()) s.render.method = tools::parseMethod(ro.method);
-          if (!ro.quadrature.empty()) s.render.quadrature = tools::parseQuadrature(ro.quadrature);
-          validateScene(s);
-          return s;
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
-          return std::nullopt;
-        }
-      }();
-      if (!resolved) return 2;
-      bases.push_back({p, *resolved});
+      try {
+        tools::applyOverrides(o.render, s);
+      } catch (const std::exception& e) {
+        return fail(e.what());
+      }
+      bases.push_back({p, s});
     }
   }
   for (const auto& [name, s] : bases)

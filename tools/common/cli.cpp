@@ -41,20 +41,24 @@ Quadrature parseQuadrature(const std::string& s) {
   throw SceneError("--quadrature: unknown quadrature \"" + s + "\" (expected closed_form, gauss2 or gauss4)");
 }
 
+void applyOverrides(const RenderOptions& opt, Scene& s) {
+  if (opt.width) s.camera.width = *opt.width;
+  if (opt.height) s.camera.height = *opt.height;
+  if (opt.resolution) s.surface.resolution = *opt.resolution;
+  if (opt.time) s.surface.time = *opt.time;
+  if (opt.segments) s.render.segments = *opt.segments;
+  if (opt.slabs) s.render.slabs = *opt.slabs;
+  if (opt.shapeTolerance) s.render.shapeTolerance = *opt.shapeTolerance;
+  if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
+  if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
+  if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
+  validateScene(s);
+}
+
 std::optional<Scene> resolveScene(const RenderOptions& opt, const char* tool) {
   try {
     Scene s = opt.scenePath.empty() ? defaultScene() : loadScene(opt.scenePath);
-    if (opt.width) s.camera.width = *opt.width;
-    if (opt.height) s.camera.height = *opt.height;
-    if (opt.resolution) s.surface.resolution = *opt.resolution;
-    if (opt.time) s.surface.time = *opt.time;
-    if (opt.segments) s.render.segments = *opt.segments;
-    if (opt.slabs) s.render.slabs = *opt.slabs;
-    if (opt.shapeTolerance) s.render.shapeTolerance = *opt.shapeTolerance;
-    if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
-    if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
-    if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
-    validateScene(s);
+    applyOverrides(opt, s);
     return s;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", tool, e.what());

@@ -27,6 +27,9 @@ struct RenderOptions {
 };
 
 void addSceneOptions(CLI::App& app, RenderOptions& opt);
+// Applies the command line's overrides (--width, --resolution, --method, ...) to a scene and
+// validates it; throws SceneError naming the flag or key.
+void applyOverrides(const RenderOptions& opt, Scene& s);
 // Loads the scene (or the default), applies the overrides and validates. On failure prints one
 // line "<tool>: <key>: <reason>" to stderr and returns nullopt (the caller exits with 2).
 std::optional<Scene> resolveScene(const RenderOptions& opt, const char* tool = "lightshafts-render");

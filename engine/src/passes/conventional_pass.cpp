@@ -120,22 +120,7 @@ class Builder {
       const SurfaceVertex& c = surface_[idx[2]];
       if (!(std::max({a.flux, b.flux, c.flux}) > 0.0)) continue;  // unlit: no light to draw
       reference::Volume& v = volume_;
-      v.s0 = a.position;
-      v.e1 = b.position - a.position;
-      v.e2 = c.position - a.position;
-      v.t0 = a.refracted;
-      v.d1 = b.refracted - a.refracted;
-      v.d2 = c.refracted - a.refracted;
-      v.c0 = cross(v.e1, v.e2);
-      v.c1 = cross(v.e1, v.d2) + cross(v.d1, v.e2);
-      v.c2 = cross(v.d1, v.d2);
-      const double c0Len = length(v.c0);
-      if (!(c0Len > 0.0)) continue;
-      v.invC0 = 1.0 / c0Len;
-      v.epsScale = kPi * alpha * alpha / (0.5 * c0Len);
-      v.f0 = a.flux;
-      v.f1 = b.flux;
-      v.f2 = c.flux;
+      if (!reference::setVolumeGeometry(a, b, c, alpha, v)) continue;
       // The slab corners T_k (level j) and B_k (level j + 1), with their intensities.
       const Vec3 corner[3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
       const uint32_t tetsBefore = st.tetrahedra;

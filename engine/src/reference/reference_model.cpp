@@ -17,6 +17,26 @@ Optics makeOptics(const Scene& scene) {
   return o;
 }
 
+bool setVolumeGeometry(const SurfaceVertex& a, const SurfaceVertex& b, const SurfaceVertex& c, double alpha, Volume& v) {
+  v.s0 = a.position;
+  v.e1 = b.position - a.position;
+  v.e2 = c.position - a.position;
+  v.t0 = a.refracted;
+  v.d1 = b.refracted - a.refracted;
+  v.d2 = c.refracted - a.refracted;
+  v.c0 = cross(v.e1, v.e2);
+  v.c1 = cross(v.e1, v.d2) + cross(v.d1, v.e2);
+  v.c2 = cross(v.d1, v.d2);
+  const double c0Len = length(v.c0);
+  if (!(c0Len > 0.0)) return false;
+  v.invC0 = 1.0 / c0Len;
+  v.epsScale = kPi * alpha * alpha / (0.5 * c0Len);
+  v.f0 = a.flux;
+  v.f1 = b.flux;
+  v.f2 = c.flux;
+  return true;
+}
+
 int quadraticRoots(double a0, double a1, double a2, double roots[2]) {
   if (a2 == 0.0) {
     if (a1 == 0.0) return 0;
@@ -162,22 +182,7 @@ std::vector<Volume> buildVolumes(const Scene& scene, const SurfaceModel& surface
     if (!(std::max({a.flux, b.flux, c.flux}) > 0.0)) continue;  // unlit: contributes nothing
     Volume v;
     v.id = id;
-    v.s0 = a.position;
-    v.e1 = b.position - a.position;
-    v.e2 = c.position - a.position;
-    v.t0 = a.refracted;
-    v.d1 = b.refracted - a.refracted;
-    v.d2 = c.refracted - a.refracted;
-    v.c0 = cross(v.e1, v.e2);
-    v.c1 = cross(v.e1, v.d2) + cross(v.d1, v.e2);
-    v.c2 = cross(v.d1, v.d2);
-    const double c0Len = length(v.c0);
-    if (!(c0Len > 0.0)) continue;
-    v.invC0 = 1.0 / c0Len;
-    v.epsScale = kPi * alpha * alpha / (0.5 * c0Len);
-    v.f0 = a.flux;
-    v.f1 = b.flux;
-    v.f2 = c.flux;
+    if (!setVolumeGeometry(a, b, c, alpha, v)) continue;
     const double reach = std::max({length(a.position - eye), length(b.position - eye), length(c.position - eye)}) +
                          scene.render.maxDistance;
     v.sMax = std::min(sCut, reach);

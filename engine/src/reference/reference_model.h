@@ -56,6 +56,11 @@ struct Volume {
   double chunkEnd(uint32_t j) const { return j + 1 >= chunks ? sMax : sMax * double(j + 1) / double(chunks); }
 };
 
+// The geometry and flux of the volume swept by a surface triangle (a, b, c) along its refraction
+// vectors, alpha = the sun's angular radius in water. False when the triangle is degenerate (no area).
+// sMax, id and the chunking are left to the caller.
+bool setVolumeGeometry(const SurfaceVertex& a, const SurfaceVertex& b, const SurfaceVertex& c, double alpha, Volume& v);
+
 // The light field at the point x(w, s) of a volume, per unit E_sun and without attenuation:
 // E_perp / (E_sun exp(-c l_s)) = f(w) / D_eff(w, s).
 struct FieldSample {
