@@ -10,8 +10,11 @@ constexpr double kDeg = kPi / 180.0;
 }
 
 Vec3 sunDirection(const Sun& sun) {
-  const double t = sun.zenithDeg * kDeg, p = sun.azimuthDeg * kDeg;
-  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+  // cos(zenith) as sin(90 deg - zenith): exactly 0 for a sun on the horizon (std::cos(pi/2) is
+  // 6e-17, which would let a sliver of light into flat water), exactly 1 at the zenith.
+  const double st = std::sin(sun.zenithDeg * kDeg), ct = std::sin((90.0 - sun.zenithDeg) * kDeg);
+  const double p = sun.azimuthDeg * kDeg;
+  return {st * std::cos(p), st * std::sin(p), ct};
 }
 
 double fresnelTransmittance(double cosI, double cosT, double n1, double n2) {
