@@ -263,12 +263,15 @@ void processTet(vec3 P[4], vec3 C[4]) {
   const ivec3 kFace[4] = ivec3[4](ivec3(1, 2, 3), ivec3(0, 3, 2), ivec3(0, 1, 3), ivec3(0, 2, 1));
   bool eyeInside = true;
   float zn = frame.forward.w;
-  // Fast path: every vertex in front of the near plane and inside a generous guard band of the
-  // frustum, so projected coordinates stay small and the classification is exact enough.
+  // Fast path: every vertex in front of the near plane and inside the clipping guard band (1.25x
+  // the frustum, clipPlane), so projected coordinates stay small and the classification is exact
+  // enough. A wider band (4x) added up to 2.4x too much light over large regions of flat water
+  // with 50 m cells (tests/gpu/extremes_test.cpp, HenyeyGreensteinGMinus05 and others): projected
+  // tetrahedra reaching far beyond the screen go through the clipping path instead.
   bool compact = true;
   for (int i = 0; i < 4; ++i) {
-    compact = compact && V[i].z >= zn && abs(V[i].x) <= 4.0 * frame.eye.w * V[i].z &&
-              abs(V[i].y) <= 4.0 * frame.right.w * V[i].z;
+    compact = compact && V[i].z >= zn && abs(V[i].x) <= 1.25 * frame.eye.w * V[i].z &&
+              abs(V[i].y) <= 1.25 * frame.right.w * V[i].z;
   }
   if (compact) {
     processTetProjected(V);
