@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gpu/device.h"
+#include "gpu/requirements.h"
 #include "gpu/timer.h"
 #include "interface.h"
 #include "lightshafts/surface.h"
@@ -102,30 +103,23 @@ void Renderer::Impl::init() {
   fn.vkGetPhysicalDeviceMemoryProperties(info.physicalDevice, &dev.memory);
   fn.vkGetPhysicalDeviceProperties(info.physicalDevice, &props);
   deviceName = props.deviceName;
-  if (props.apiVersion < VK_API_VERSION_1_3)
-    throw gpu::VulkanError("device " + deviceName + " supports Vulkan " + std::to_string(VK_API_VERSION_MAJOR(props.apiVersion)) +
-                               "." + std::to_string(VK_API_VERSION_MINOR(props.apiVersion)) + "; lightshafts needs 1.3",
-                           VK_ERROR_INCOMPATIBLE_DRIVER);
-  VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-  VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f13};
-  fn.vkGetPhysicalDeviceFeatures2(info.physicalDevice, &f2);
-  if (!f13.dynamicRendering) throw gpu::VulkanError("device lacks the Vulkan 1.3 feature dynamicRendering", VK_ERROR_FEATURE_NOT_PRESENT);
-  if (!f13.synchronization2) throw gpu::VulkanError("device lacks the Vulkan 1.3 feature synchronization2", VK_ERROR_FEATURE_NOT_PRESENT);
-  VkFormatProperties fp;
+  gpu::DeviceCapabilities caps;
+  caps.apiVersion = props.apiVersion;
+  caps.features13 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+  VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &caps.features13};
+  if (props.apiVersion >= VK_API_VERSION_1_3) fn.vkGetPhysicalDeviceFeatures2(info.physicalDevice, &f2);
+  VkFormatProperties fp{};
   fn.vkGetPhysicalDeviceFormatProperties(info.physicalDevice, info.colorFormat, &fp);
-  if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT))
-    throw gpu::VulkanError("colour format " + std::to_string(int(info.colorFormat)) +
-                               " does not support blending (VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT) on " + deviceName,
-                           VK_ERROR_FORMAT_NOT_SUPPORTED);
+  caps.colorFormat = info.colorFormat;
+  caps.colorFormatFeatures = fp.optimalTilingFeatures;
   uint32_t qfCount = 0;
   fn.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &qfCount, nullptr);
   std::vector<VkQueueFamilyProperties> qf(qfCount);
   fn.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &qfCount, qf.data());
   if (info.queueFamilyIndex >= qfCount)
     throw gpu::VulkanError("queueFamilyIndex " + std::to_string(info.queueFamilyIndex) + " does not exist", VK_ERROR_INITIALIZATION_FAILED);
-  const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-  if ((qf[info.queueFamilyIndex].queueFlags & need) != need)
-    throw gpu::VulkanError("queue family " + std::to_string(info.queueFamilyIndex) + " lacks graphics+compute", VK_ERROR_INITIALIZATION_FAILED);
+  caps.queueFlags = qf[info.queueFamilyIndex].queueFlags;
+  if (const gpu::Missing m = gpu::missingRequirement(caps)) throw gpu::VulkanError("device " + deviceName + " " + m.what, m.result);
   timestamps = qf[info.queueFamilyIndex].timestampValidBits > 0 && props.limits.timestampPeriod > 0;
 
   // One binding set shared by the passes (interface.h bindings).

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "gpu/device.h"
+#include "gpu/requirements.h"
 
 namespace lightshafts {
 
@@ -225,8 +226,7 @@ struct HeadlessContext::Impl {
     VkPhysicalDeviceVulkan13Features have13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     VkPhysicalDeviceFeatures2 have{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &have13};
     vkGetPhysicalDeviceFeatures2(physical, &have);
-    if (!have13.dynamicRendering) throw std::runtime_error("device " + name + " lacks the Vulkan 1.3 feature dynamicRendering");
-    if (!have13.synchronization2) throw std::runtime_error("device " + name + " lacks the Vulkan 1.3 feature synchronization2");
+    if (const gpu::Missing m = gpu::missingDeviceFeature(VK_API_VERSION_1_3, have13)) throw std::runtime_error("device " + name + " " + m.what);
 
     VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     f13.dynamicRendering = VK_TRUE;
