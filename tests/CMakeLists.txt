@@ -12,6 +12,20 @@ set(test_env
   "LIGHTSHAFTS_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data"
   "LIGHTSHAFTS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   "LP_NUM_THREADS=2")
+# Sanitizer build: leak checking stays on for our code; third_party/sanitizers/lsan.supp lists the
+# driver stack's process-lifetime allocations, and lavapipe is preloaded so that the Vulkan loader
+# cannot unload it at vkDestroyInstance (which turns its static caches into unattributable leak
+# reports, see lsan.supp). verify_asan_link_order=0 allows that preload ahead of libasan.
+if(LIGHTSHAFTS_SANITIZE)
+  find_library(LIGHTSHAFTS_LVP_LIBRARY vulkan_lvp)
+  list(APPEND test_env
+    "ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0"
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/third_party/sanitizers/lsan.supp:print_suppressions=0"
+    "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  if(LIGHTSHAFTS_LVP_LIBRARY)
+    list(APPEND test_env "LD_PRELOAD=${LIGHTSHAFTS_LVP_LIBRARY}")
+  endif()
+endif()
 # gtest_discover_tests forwards PROPERTIES through one more list expansion: escape the separators.
 string(REPLACE ";" "\\;" test_env "${test_env}")
 

@@ -176,7 +176,10 @@ void Renderer::Impl::init() {
 
 void Renderer::Impl::ensureVertexCapacity(uint32_t triangles) {
   const VkDeviceSize perTriangle = 3 * sizeof(gpu::ShaftVertexGpu);
-  const uint32_t maxTriangles = uint32_t(kMaxVertexBufferBytes / perTriangle);
+  // The buffer is bound as one storage buffer: it may not exceed maxStorageBufferRange (128 MiB on
+  // lavapipe, 932k triangles); a frame needing more reports overflow (FrameStats::overflow).
+  const VkDeviceSize maxBytes = std::min<VkDeviceSize>(kMaxVertexBufferBytes, props.limits.maxStorageBufferRange);
+  const uint32_t maxTriangles = uint32_t(maxBytes / perTriangle);
   triangles = std::clamp<uint32_t>(triangles, 1024, maxTriangles);
   if (vertices && triangles <= capacity) return;
   retire(std::move(vertices));

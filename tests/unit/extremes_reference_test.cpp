@@ -52,8 +52,11 @@ TEST_P(ReferenceExtremes, FiniteAndMatchesClosedForm) {
   const ClosedFormTerms cf = flatWaterPixel(scene, ci, cj);
   for (int k = 0; k < 3; ++k) {
     EXPECT_TRUE(std::isfinite(t.shafts[k]));
-    if (cf.shafts[k] > 0) EXPECT_NEAR(t.shafts[k] / cf.shafts[k], 1.0, 1e-6) << "centre pixel shafts, channel " << k;
-    else EXPECT_EQ(t.shafts[k], 0.0);
+    if (cf.shafts[k] > 0) {
+      EXPECT_NEAR(t.shafts[k] / cf.shafts[k], 1.0, 1e-6) << "centre pixel shafts, channel " << k;
+    } else {
+      EXPECT_EQ(t.shafts[k], 0.0);
+    }
   }
   std::printf("[ extremes ] reference %-36s median %.1e p99 %.1e max %.1e (%.2f s)\n", c.name.c_str(), st.median, st.p99,
               st.max, r.stats.seconds);

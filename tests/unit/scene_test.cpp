@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <random>
@@ -367,6 +368,80 @@ TEST(SceneJson, NonFiniteNumbersAreRejected) {
   EXPECT_PREFIX(validationErrorOf(s), "surface.time: must be >= 0 s");
 }
 
+// Every key of the format, taken from the canonical document of the default scene (so a key added
+// later is covered automatically): a value of the wrong type, the string "NaN", a literal that
+// overflows a double and the extremes +-1e308 are each either accepted or refused with a message
+// that names that very key (or one element of it); range messages state the key's unit.
+TEST(SceneJson, EveryKeyIsValidatedNamingIt) {
+  using Json = nlohmann::json;
+  const Json doc = Json::parse(sceneToJson(defaultScene()));
+  // Leaf values with their JSON pointer and their key path as the messages write it.
+  struct Leaf {
+    Json::json_pointer ptr;
+    std::string path;
+  };
+  std::vector<Leaf> leaves;
+  const std::function<void(const Json&, const Json::json_pointer&, const std::string&)> walk =
+      [&](const Json& j, const Json::json_pointer& ptr, const std::string& path) {
+        const bool numberArray = j.is_array() && !j.empty() && j[0].is_number();
+        if (j.is_object()) {
+          for (const auto& [k, v] : j.items()) walk(v, ptr / k, path.empty() ? k : path + "." + k);
+        } else if (j.is_array() && !numberArray) {
+          for (size_t i = 0; i < j.size(); ++i) walk(j[i], ptr / i, path + "[" + std::to_string(i) + "]");
+        } else {
+          leaves.push_back({ptr, path});
+        }
+      };
+  walk(doc, Json::json_pointer(), "");
+  ASSERT_GE(leaves.size(), 30u);
+  const std::map<std::string, std::string> units = {
+      {"fov_y_deg", "degrees"}, {"zenith_deg", "degrees"}, {"angular_diameter_deg", "degrees"}, {"irradiance", "W/m^2"},
+      {"absorption", "1/m"}, {"scattering", "1/m"}, {"ambient", "W/(m^2 sr)"}, {"radiance", "W/(m^2 sr)"},
+      {"size", " m"}, {"amplitude", " m"}, {"wavelength", " m"}, {"max_distance", " m"}, {"time", " s"}};
+  size_t refused = 0;
+  for (const Leaf& leaf : leaves) {
+    SCOPED_TRACE(leaf.path);
+    const std::string key = leaf.path.substr(leaf.path.find_last_of(".]") + 1);
+    const bool isNumber = doc.at(leaf.ptr).is_number() || doc.at(leaf.ptr).is_array();
+    std::vector<std::string> texts;
+    for (const Json& bad : {Json::object({{"x", 1}}), Json("NaN"), Json(1e308), Json(-1e308), Json::array({Json::array()})}) {
+      Json d = doc;
+      d.at(leaf.ptr) = bad;
+      texts.push_back(d.dump());
+    }
+    {  // a literal beyond the double range, written into the text
+      Json d = doc;
+      d.at(leaf.ptr) = "@@";
+      std::string t = d.dump();
+      t.replace(t.find("\"@@\""), 4, "1e400");
+      texts.push_back(t);
+    }
+    for (size_t v = 0; v < texts.size(); ++v) {
+      std::string message;
+      try {
+        parseScene(texts[v]);
+      } catch (const SceneError& e) {
+        message = e.what();
+      }
+      const bool mustFail = v == 0 || v == 4 || v == 5 || (v == 1 && isNumber);
+      if (message.empty()) {
+        EXPECT_FALSE(mustFail) << "accepted variant " << v;
+        continue;
+      }
+      ++refused;
+      expectWellFormedMessage(message);
+      EXPECT_PREFIX(message, leaf.path);
+      if (message.find("must be") != std::string::npos) {
+        if (const auto u = units.find(key); u != units.end()) {
+          EXPECT_NE(message.find(u->second), std::string::npos) << "no unit in: " << message;
+        }
+      }
+    }
+  }
+  RecordProperty("keys", std::to_string(leaves.size()));
+  RecordProperty("refused", std::to_string(refused));
+}
+
 TEST(SceneJson, RgbIsANumberOrThreeNumbers) {
   EXPECT_EQ(parseScene(R"({"sky": {"radiance": 7}})").sky.radiance, (Rgb{7, 7, 7}));
   EXPECT_EQ(parseScene(R"({"sky": {"radiance": 0.5}})").sky.radiance, (Rgb{0.5, 0.5, 0.5}));
@@ -715,7 +790,13 @@ std::string mutateDom(const std::string& seed, std::mt19937& rng) {
       Json(std::numeric_limits<uint64_t>::max()), Json(1e19), Json(3.5), Json(nullptr), Json(true), Json(""),
       Json("isotropic"), Json("henyey_greenstein"), Json("reference"), Json("gauss2"), Json::array(), Json::object(),
       Json::array({1, 2, 3}), Json::array({0, 0, 0}), Json::array({1, 2}), Json::array({0, 0, 1}),
-      Json::object({{"model", "isotropic"}}), Json::object({{"amplitude", 1}, {"wavelength", 0.01}})};
+      Json::object({{"model", "isotropic"}}), Json::object({{"amplitude", 1}, {"wavelength", 0.01}}),
+      // NaN-ish strings, huge and tiny magnitudes, integers at the edges of every width
+      Json("NaN"), Json("nan"), Json("-nan"), Json("Infinity"), Json("-Infinity"), Json("inf"), Json("1e999"), Json("0x10"),
+      Json(1e300), Json(-1e300), Json(1e-320), Json(5e-324), Json(1e6), Json(1e30), Json(2147483648.0), Json(4294967296.0),
+      Json(std::numeric_limits<int64_t>::max()), Json(-1e-300), Json(1e5), Json(100001), Json(89.9), Json(90), Json(90.0000001),
+      Json::array({1e308, 1e308, 1e308}), Json::array({-1e308, 0, 1e308}), Json::array({"NaN", 0, 0}),
+      Json::array({Json::array({1}), 2, 3}), Json::object({{"amplitude", 1e300}, {"wavelength", 1e-300}})};
   static const std::vector<std::string> kKeys = {"camera", "sun", "water", "surface", "sky", "render", "position", "look_at",
                                                  "up", "width", "height", "g", "model", "phase", "waves", "amplitude",
                                                  "wavelength", "resolution", "slabs", "segments", "radiance", "bogus"};
@@ -734,7 +815,17 @@ std::string mutateDom(const std::string& seed, std::mt19937& rng) {
       }
     }
     Json& n = *nodes[below(nodes.size())];
-    const size_t op = below(4);
+    const size_t op = below(6);
+    if (op == 4 && &n != &doc) {  // deep nesting: wrap the value in up to 24 arrays or objects
+      const size_t depth = 1 + below(24);
+      const bool arrays = below(2) != 0;
+      for (size_t d = 0; d < depth; ++d) n = arrays ? Json::array({n}) : Json::object({{kKeys[below(kKeys.size())], n}});
+      continue;
+    }
+    if (op == 5 && n.is_number()) {  // the same number as a string, or a much larger one
+      n = below(2) ? Json(n.dump()) : Json(n.get<double>() * 1e300);
+      continue;
+    }
     if (op == 0 && n.is_object() && !n.empty()) {
       auto it = n.begin();
       std::advance(it, static_cast<std::ptrdiff_t>(below(n.size())));
@@ -748,7 +839,9 @@ std::string mutateDom(const std::string& seed, std::mt19937& rng) {
       n = kValues[below(kValues.size())];
     }
   }
-  return doc.dump(below(2) ? -1 : 2);
+  std::string text = doc.dump(below(2) ? -1 : 2);
+  if (below(8) == 0) text.resize(below(text.size() + 1));  // truncation anywhere
+  return text;
 }
 
 TEST(SceneJson, FuzzMutatedSeedsNeverEscapeAsAnythingButSceneError) {
