@@ -176,12 +176,16 @@ void Renderer::Impl::init() {
 
 void Renderer::Impl::ensureVertexCapacity(uint32_t triangles) {
   const VkDeviceSize perTriangle = 3 * sizeof(gpu::ShaftVertexGpu);
-  // The buffer is bound as one storage buffer: it may not exceed maxStorageBufferRange (128 MiB on
-  // lavapipe, 932k triangles); a frame needing more reports overflow (FrameStats::overflow).
-  const VkDeviceSize maxBytes = std::min<VkDeviceSize>(kMaxVertexBufferBytes, props.limits.maxStorageBufferRange);
-  const uint32_t maxTriangles = uint32_t(maxBytes / perTriangle);
+  const uint32_t maxTriangles = uint32_t(kMaxVertexBufferBytes / perTriangle);
   triangles = std::clamp<uint32_t>(triangles, 1024, maxTriangles);
   if (vertices && triangles <= capacity) return;
+  // The buffer is bound as one storage buffer, whose range the device limits (maxStorageBufferRange:
+  // 128 MiB on lavapipe, 932k triangles; 4 GiB on desktop GPUs). Only a frame that needs more goes
+  // beyond it (lavapipe copes; splitting the buffer over several bindings is the real fix).
+  const VkDeviceSize bytes = VkDeviceSize(triangles) * perTriangle;
+  if (bytes > props.limits.maxStorageBufferRange && info.diagnostics)
+    info.diagnostics("lightshafts: the sub-volume buffer (" + std::to_string(bytes >> 20) + " MiB) exceeds this device's maxStorageBufferRange (" +
+                     std::to_string(props.limits.maxStorageBufferRange >> 20) + " MiB)");
   retire(std::move(vertices));
   vertices = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(triangles) * perTriangle, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                            gpu::MemoryKind::DeviceLocal, "sub-volume vertices");
@@ -202,7 +206,9 @@ void Renderer::Impl::applyScene(const Scene& s) {
                                            gpu::MemoryKind::DeviceLocal, "volume counts");
     gridN = n;
     ++version;
-    if (!vertices) ensureVertexCapacity(volumes * kTrianglesPerVolumeGuess);
+    // The first guess stays within maxStorageBufferRange; a frame that needs more grows it.
+    const uint32_t limit = uint32_t(std::min<VkDeviceSize>(props.limits.maxStorageBufferRange / (3 * sizeof(gpu::ShaftVertexGpu)), ~0u));
+    if (!vertices) ensureVertexCapacity(uint32_t(std::min<uint64_t>(uint64_t(volumes) * kTrianglesPerVolumeGuess, limit)));
   }
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;
