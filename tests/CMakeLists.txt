@@ -26,8 +26,10 @@ if(LIGHTSHAFTS_SANITIZE)
     list(APPEND test_env "LD_PRELOAD=${LIGHTSHAFTS_LVP_LIBRARY}")
   endif()
 endif()
-# gtest_discover_tests forwards PROPERTIES through one more list expansion: escape the separators.
-string(REPLACE ";" "\\;" test_env "${test_env}")
+# The environment reaches each test (and its discovery) through a launcher, `cmake -E env ...`:
+# gtest_discover_tests (PRE_TEST, CMake 3.25) loses the escaping of a list-valued ENVIRONMENT
+# property, so only its first entry used to be applied (and the properties after it were misread).
+set(test_launcher ${CMAKE_COMMAND} -E env ${test_env})
 
 # Unit tests: no Vulkan device needed.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
@@ -36,7 +38,8 @@ target_link_libraries(lightshafts_unit_tests PRIVATE lightshafts_test_support GT
   nlohmann_json::nlohmann_json lightshafts_warnings)
 # Internal headers for tests of engine internals (e.g. gpu/requirements.h).
 target_include_directories(lightshafts_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
-gtest_discover_tests(lightshafts_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}")
+set_target_properties(lightshafts_unit_tests PROPERTIES CROSSCOMPILING_EMULATOR "${test_launcher}")
+gtest_discover_tests(lightshafts_unit_tests DISCOVERY_MODE PRE_TEST)
 
 # GPU tests: run the renderer on the Vulkan device (lavapipe in CI) with validation on.
 file(GLOB gpu_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/*.cpp)
@@ -44,8 +47,8 @@ if(gpu_sources)
   add_executable(lightshafts_gpu_tests ${gpu_sources})
   target_link_libraries(lightshafts_gpu_tests PRIVATE lightshafts_test_support GTest::gtest_main
     nlohmann_json::nlohmann_json lightshafts_warnings)
-  gtest_discover_tests(lightshafts_gpu_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
+  set_target_properties(lightshafts_gpu_tests PROPERTIES CROSSCOMPILING_EMULATOR "${test_launcher}")
+  gtest_discover_tests(lightshafts_gpu_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
 # CLI tests drive the built tools as a user would.
@@ -57,5 +60,6 @@ if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
   if(TARGET lightshafts-compare)
     add_dependencies(lightshafts_cli_tests lightshafts-compare)
   endif()
-  gtest_discover_tests(lightshafts_cli_tests DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "${test_env}" TIMEOUT 600)
+  set_target_properties(lightshafts_cli_tests PROPERTIES CROSSCOMPILING_EMULATOR "${test_launcher}")
+  gtest_discover_tests(lightshafts_cli_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
 endif()
