@@ -12,6 +12,21 @@ set(test_env
   "LIGHTSHAFTS_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data"
   "LIGHTSHAFTS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   "LP_NUM_THREADS=2")
+# Sanitizer build: leak checking stays on for our code; third_party/sanitizers/lsan.supp lists the
+# driver stack's process-lifetime allocations, and lavapipe is preloaded so that the Vulkan loader
+# cannot unload it at vkDestroyInstance (which turns its static caches into unattributable leak
+# reports, see lsan.supp). verify_asan_link_order=0 allows that preload ahead of libasan.
+if(LIGHTSHAFTS_SANITIZE)
+  find_library(LIGHTSHAFTS_LVP_LIBRARY vulkan_lvp)
+  list(APPEND test_env
+    "ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0"
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/third_party/sanitizers/lsan.supp:print_suppressions=0"
+    "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  if(LIGHTSHAFTS_LVP_LIBRARY)
+    list(APPEND test_env "LD_PRELOAD=${LIGHTSHAFTS_LVP_LIBRARY}")
+  endif()
+endif()
+set(test_env_list ${test_env})  # for add_test ENVIRONMENT, which takes the list as it is
 # gtest_discover_tests of CMake 3.25 (PRE_TEST) keeps only the first element of a PROPERTIES
 # ENVIRONMENT list, whatever the escaping, and shifts the properties after it (TIMEOUT,
 # RESOURCE_LOCK were lost). The environment therefore goes into the test command itself:
@@ -26,6 +41,8 @@ file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(lightshafts_unit_tests ${unit_sources})
 target_link_libraries(lightshafts_unit_tests PRIVATE lightshafts_test_support GTest::gtest_main
   nlohmann_json::nlohmann_json lightshafts_warnings)
+# Internal headers for tests of engine internals (e.g. gpu/requirements.h).
+target_include_directories(lightshafts_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 lightshafts_discover_tests(lightshafts_unit_tests)
 
 # GPU tests: run the renderer on the Vulkan device (lavapipe in CI) with validation on.
@@ -66,7 +83,7 @@ add_test(NAME install.consumer
           -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer "-DGENERATOR=${CMAKE_GENERATOR}"
           -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG>
           "-DCXX_FLAGS=${install_test_flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
-set_tests_properties(install.consumer PROPERTIES ENVIRONMENT "LIGHTSHAFTS_VALIDATION=1;LP_NUM_THREADS=2" TIMEOUT 300)
+set_tests_properties(install.consumer PROPERTIES ENVIRONMENT "${test_env_list}" TIMEOUT 300)
 
 # The viewer, scripted under Xvfb (tests/view): skipped where xvfb-run or a display cannot be had.
 # One Xvfb at a time (RESOURCE_LOCK): parallel xvfb-run -a calls can race for a server number.

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Reruns every measurement of docs/benchmarks.md with lightshafts-bench and writes the raw results
 # (Google Benchmark JSON + the printed tables) to OUT_DIR and the plots to docs/images/.
-# Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about an hour on lavapipe with 2 cores)
+# Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about 30 minutes on lavapipe with 2 cores)
 # Single steps: STEPS="paper scaling" tools/benchmarks.sh
 set -euo pipefail
 build=${1:-build}; out=${2:-bench-results}
-steps=${STEPS:-"paper scaling pareto"}
+steps=${STEPS:-"paper scaling pareto batches"}
 mkdir -p "$out" "$out/ref-cache"
 b="$build/bin/lightshafts-bench"
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
@@ -18,11 +18,14 @@ for step in $steps; do
       --plot docs/images/bench-grid-scaling.png | tee "$out/grid.txt"
     "$b" --resolution 128 --sweep size=160x120,320x240,640x480,1280x720 --warmup 1 --reps 3 --json "$out/size.json" \
       --plot docs/images/bench-size-scaling.png | tee "$out/size.txt" ;;
-  pareto)  # error vs time for three scenes against the 512^2 reference
-    "$b" --preset default,calm,choppy --width 320 --height 240 --sweep grid=64,128,256 \
-      --sweep shape_tolerance=0.25,1,100 --sweep quadrature=closed_form,gauss2 --warmup 1 --reps 3 \
-      --accuracy --reference-grid 512 --reference-cache "$out/ref-cache" --json "$out/pareto.json" \
+  pareto)  # error vs time for three scenes against a reference on a 2x finer grid
+    "$b" --preset default,calm,choppy --width 240 --height 180 --sweep grid=32,64,128 \
+      --sweep shape_tolerance=0.5,100 --sweep quadrature=closed_form,gauss2 --warmup 1 --reps 2 \
+      --accuracy --reference-grid 256 --reference-cache "$out/ref-cache" --json "$out/pareto.json" \
       --plot docs/images/bench-pareto.png | tee "$out/pareto.txt" ;;
-  *) echo "unknown step $step (paper, scaling, pareto)" >&2; exit 2 ;;
+  batches)  # the cost of splitting the paper-size frame into more batches (interleaved A/B)
+    "$b" --resolution 256 --warmup 1 --reps 3 --compare vertex_budget=128 vertex_budget=32 \
+      --json "$out/batches.json" | tee "$out/batches.txt" ;;
+  *) echo "unknown step $step (paper, scaling, pareto, batches)" >&2; exit 2 ;;
   esac
 done

@@ -162,7 +162,7 @@ TEST_F(BenchCli, HelpListsEveryOptionAndKey) {
   ASSERT_EQ(r.code, 0);
   for (const char* s : {"--sweep", "--json", "--plot", "--accuracy", "--reference-grid", "--reference-cache", "--compare", "--warmup",
                         "--reps", "--preset", "--scene", "--list", "grid", "size", "method", "quadrature", "shape_tolerance",
-                        "focus_tolerance", "segments", "split_foci", "slabs", "target", "shader", "calm", "choppy", "lookup"})
+                        "focus_tolerance", "segments", "split_foci", "slabs", "target", "shader", "vertex_budget", "calm", "choppy", "lookup"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 

@@ -21,6 +21,7 @@ const std::vector<Knob>& knobs() {
       {"slabs", "integer >= 1", "conventional: slabs per illumination volume"},
       {"target", "rgba32f | rgba16f", "float precision of the accumulation (colour) target"},
       {"shader", "full | trivial", "shafts fragment shader: the method's, or constant colour (the shading-cost floor)"},
+      {"vertex_budget", "MiB >= 1", "memory of the sub-volume vertex buffer (one batch; capped by maxStorageBufferRange)"},
       {"time", "seconds", "surface time (waves move with omega^2 = g k)"},
       {"zenith", "degrees in [0, 90]", "sun zenith angle (sun.zenith_deg)"},
   };
@@ -151,6 +152,8 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     if (v == "full") rs.trivial = false;
     else if (v == "trivial") rs.trivial = true;
     else bad(k, v, "unknown shader");
+  } else if (k == "vertex_budget") {
+    rs.vertexBudgetBytes = uint64_t(integer(k, v, 1)) << 20;
   } else if (k == "time") {
     scene.surface.time = number(k, v);
   } else if (k == "zenith") {

@@ -89,7 +89,9 @@ struct Bench {
 
   Bench(Job j, Contexts& contexts) : job(std::move(j)) {
     ctx = &contexts.get(job.settings.halfTarget);
-    auto r = Renderer::create(ctx->deviceInfo());
+    DeviceInfo info = ctx->deviceInfo();
+    info.vertexBufferBytes = job.settings.vertexBudgetBytes;
+    auto r = Renderer::create(info);
     if (!r) throw std::runtime_error(r.error().message);
     renderer = std::move(r.value());
     if (Status s = renderer->setScene(job.scene); !s) throw std::runtime_error(s.error().message);
@@ -114,6 +116,7 @@ struct Bench {
     c.fragments = f.stats.fragmentsShaded;
     c.primitives = f.stats.primitivesRasterised;
     c.vertices = f.stats.verticesShaded;
+    c.batches = f.stats.batches;
     lastImage = std::move(f.image);
   }
 };

@@ -125,8 +125,8 @@ std::vector<Fit> fitScaling(const std::vector<Result>& results) {
 }
 
 void printTable(const std::vector<Result>& results, bool accuracy) {
-  std::printf("\n%-34s %22s %9s %9s %9s %9s %6s %9s %9s %7s %9s %11s", "configuration", "GPU frame ms med [min-max]", "surface",
-              "decomp", "raster", "compos.", "sum/fr", "wall", "record", "kept", "triangles", "fragments");
+  std::printf("\n%-34s %22s %9s %9s %9s %9s %6s %9s %9s %7s %9s %3s %11s", "configuration", "GPU frame ms med [min-max]", "surface",
+              "decomp", "raster", "compos.", "sum/fr", "wall", "record", "kept", "triangles", "bat", "fragments");
   if (accuracy) std::printf(" %9s %7s %s", "rel.RMSE", "mean/ref", "pareto");
   std::printf("\n");
   for (const Result& r : results) {
@@ -136,9 +136,9 @@ void printTable(const std::vector<Result>& results, bool accuracy) {
     std::snprintf(range, sizeof range, "%.1f [%.1f-%.1f]", f.median, f.min, f.max);
     std::string name = r.config.preset + " " + r.config.label();
     if (name.size() > 34) name = name.substr(0, 31) + "...";
-    std::printf("%-34s %22s %9.2f %9.2f %9.2f %9.2f %6.3f %9.1f %9.2f %7u %9u %11s", name.c_str(), range, r.stat(0).median,
+    std::printf("%-34s %22s %9.2f %9.2f %9.2f %9.2f %6.3f %9.1f %9.2f %7u %9u %3u %11s", name.c_str(), range, r.stat(0).median,
                 r.stat(1).median, r.stat(2).median, r.stat(3).median, f.median > 0 ? sum / f.median : 0.0, r.stat(5).median,
-                r.stat(6).median, r.counters.volumesKept, r.counters.triangles,
+                r.stat(6).median, r.counters.volumesKept, r.counters.triangles, r.counters.batches,
                 r.counters.statistics ? std::to_string(r.counters.fragments).c_str() : "n/a");
     if (accuracy) {
       if (r.relativeRmse) std::printf(" %9.4f %7.4f %s", *r.relativeRmse, r.meanRatio.value_or(0.0), r.pareto ? "*" : "");
@@ -201,6 +201,7 @@ nlohmann::json toGoogleBenchmarkJson(const std::vector<Result>& results, const s
           b["volumes_kept"] = r.counters.volumesKept;
           b["triangles"] = r.counters.triangles;
           b["vertices"] = 3.0 * r.counters.triangles;
+          b["batches"] = r.counters.batches;
           if (r.counters.statistics) {
             b["fragments_shaded"] = double(r.counters.fragments);
             b["primitives_rasterised"] = double(r.counters.primitives);

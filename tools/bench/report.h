@@ -21,7 +21,7 @@ struct Sample {
 };
 
 struct Counters {
-  uint32_t volumes = 0, volumesKept = 0, triangles = 0;
+  uint32_t volumes = 0, volumesKept = 0, triangles = 0, batches = 1;
   bool statistics = false;
   uint64_t fragments = 0, primitives = 0, vertices = 0;
 };
