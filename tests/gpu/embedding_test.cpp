@@ -9,8 +9,24 @@
 #include "gpu_fixture.h"
 #include "image_stats.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace lightshafts::testing {
 namespace {
+
+// The Khronos validation layer of Debian 12 (1.3.239) leaks about 7 KB of its synchronization
+// validator's own state at vkDestroyDevice (reference cycles only: LeakSanitizer finds no direct
+// leak; the same test without synchronization validation is leak-free under ASan). In sanitizer
+// builds, allocations made on this thread while a synchronization-validation context lives are
+// exempt from leak checking; every code path of ours here is leak-checked by the other tests.
+struct SyncValidatorLeaksIgnored {
+#if defined(__SANITIZE_ADDRESS__)
+  SyncValidatorLeaksIgnored() { __lsan_disable(); }
+  ~SyncValidatorLeaksIgnored() { __lsan_enable(); }
+#endif
+};
 
 bool identical(const ImageRgb& a, const ImageRgb& b) { return a.width == b.width && a.height == b.height && a.rgb == b.rgb; }
 
@@ -84,6 +100,7 @@ TEST(Embedding, DestroyAndRecreate100TimesLeaksNoVulkanObject) {
 TEST(Embedding, SynchronizationValidationIsClean) {
   auto messages = std::make_shared<std::atomic<int>>(0);
   {
+    SyncValidatorLeaksIgnored ignored;
     ContextOptions o;
     o.validation = true;
     o.synchronizationValidation = true;
