@@ -71,7 +71,8 @@ struct Renderer::Impl {
     VkDescriptorSet set = VK_NULL_HANDLE;
     uint64_t boundVersion = ~0ull;
     bool recorded = false;
-    uint32_t capacity = 0;
+    uint32_t capacity = 0;  // batches x triangles per batch, as recorded
+    uint32_t batches = 1;
     VkImageView boundDepth = VK_NULL_HANDLE;
     VkImageLayout boundDepthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
     gpu::OwnedQueryPool statistics;  // shafts pass: vertex, clipping, fragment invocations
@@ -437,6 +438,7 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   else bindDepth(slot, dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
   slot.recorded = true;
   slot.capacity = capacity * batches;
+  slot.batches = batches;
   // Conventional method (passes/conventional_pass.h): the CPU builds the projected tetrahedra here,
   // at record time; only its draw replaces the surface, decomposition and shafts passes below.
   const bool conventional = scene.render.method == Method::Conventional;
@@ -672,7 +674,7 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.volumesKept = c.volumesKept;
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
-  st.batches = slot.capacity / std::max<uint32_t>(impl_->capacity, 1);
+  st.batches = slot.batches;  // as recorded (the renderer's count may have grown since)
   if (slot.conventional) {  // its counters come from the CPU, not from the counters buffer
     const passes::ConventionalStats& cs = impl_->conventionalPass->stats(slotIndex);
     st.volumesKept = cs.volumesKept;

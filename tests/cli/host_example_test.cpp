@@ -75,15 +75,13 @@ TEST_F(HostExample, ShaftsStopAtTheWallAndEqualTheRenderToolElsewhere) {
   ASSERT_EQ(a.width, 96u);
   const uint32_t w = a.width, hgt = a.height;
   // Left half: the wall (black) at view depth 5 m; the ray of pixel (i, j) ends at 5 |d|.
-  const double tanY = std::tan(scene.camera.fovYDeg * 3.14159265358979323846 / 360.0), tanX = tanY * w / hgt;
   ImageRgb gotWall(w / 2, hgt), expWall(w / 2, hgt), gotOpen(w / 2, hgt), expOpen(w / 2, hgt);
   double maxOpen = 0;
   for (uint32_t j = 0; j < hgt; ++j)
     for (uint32_t i = 0; i < w; ++i) {
       if (i < w / 2) {
-        const double qx = (2.0 * (i + 0.5) / w - 1.0) * tanX, qy = (1.0 - 2.0 * (j + 0.5) / hgt) * tanY;
         Scene cut = scene;
-        cut.render.maxDistance = wall * std::sqrt(1 + qx * qx + qy * qy);
+        cut.render.maxDistance = wall * rayLengthPerViewDepth(scene, i, j);
         const Rgb e = flatWaterPixel(cut, i, j).total();
         for (int c = 0; c < 3; ++c) gotWall.at(i, j)[c] = a.at(i, j)[c], expWall.at(i, j)[c] = float(e[c]);
       } else {

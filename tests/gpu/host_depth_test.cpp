@@ -19,8 +19,6 @@
 namespace lightshafts::testing {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 Scene flatScene(bool ambientAndSky) {
   Scene s;
   s.camera.position = {0, 0, -3};
@@ -41,15 +39,6 @@ Scene flatScene(bool ambientAndSky) {
   s.surface.waves.clear();
   s.render.maxDistance = 60;
   return s;
-}
-
-// |d| for pixel (i, j): d = f + qx r + qy u with unit f, r, u (pixel centres).
-double rayScale(const Scene& s, uint32_t i, uint32_t j) {
-  const double tanY = std::tan(0.5 * s.camera.fovYDeg * kPi / 180.0);
-  const double tanX = tanY * s.camera.width / s.camera.height;
-  const double qx = (2.0 * (i + 0.5) / s.camera.width - 1.0) * tanX;
-  const double qy = (1.0 - 2.0 * (j + 0.5) / s.camera.height) * tanY;
-  return std::sqrt(1.0 + qx * qx + qy * qy);
 }
 
 // Depth of a point at view depth z: d = f/(f-n) - f n / ((f-n) z); zFar = 0: d = 1 - n / z.
@@ -103,7 +92,7 @@ TEST_P(HostDepth_, ShaftsStopAtTheWall) {
       if (wallZ[k] > 0) {
         Scene cutScene = scene;
         // float32 depth of the wall: its quantisation is far below the bounds below.
-        cutScene.render.maxDistance = std::min(scene.render.maxDistance, wallZ[k] * rayScale(scene, i, j));
+        cutScene.render.maxDistance = std::min(scene.render.maxDistance, wallZ[k] * rayLengthPerViewDepth(scene, i, j));
         const Rgb e = flatWaterPixel(cutScene, i, j).total();
         for (int ch = 0; ch < 3; ++ch) {
           expectedWall.at(i, j)[ch] = float(e[ch]);

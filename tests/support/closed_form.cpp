@@ -231,4 +231,12 @@ ImageRgb flatWaterImage(const Scene& scene) {
   return image;
 }
 
+double rayLengthPerViewDepth(const Scene& s, uint32_t i, uint32_t j) {
+  const double tanY = std::tan(0.5 * s.camera.fovYDeg * 3.14159265358979323846 / 180.0);
+  const double tanX = tanY * s.camera.width / s.camera.height;
+  const double qx = (2.0 * (i + 0.5) / s.camera.width - 1.0) * tanX;
+  const double qy = (1.0 - 2.0 * (j + 0.5) / s.camera.height) * tanY;
+  return std::sqrt(1.0 + qx * qx + qy * qy);
+}
+
 }  // namespace lightshafts::testing

@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <glm/gtc/packing.hpp>
+
 #include "gpu/device.h"
 #include "gpu/requirements.h"
 
@@ -51,28 +53,6 @@ namespace {
   X(vkCmdCopyImageToBuffer)            \
   X(vkCmdCopyBufferToImage)            \
   X(vkCmdPipelineBarrier2)
-
-// IEEE 754 binary16 -> float (the readback of a half-precision target).
-float halfToFloat(uint16_t h) {
-  const uint32_t sign = uint32_t(h & 0x8000u) << 16, exp = (h >> 10) & 0x1fu, man = h & 0x3ffu;
-  uint32_t bits;
-  if (exp == 0) {
-    if (man == 0) {
-      bits = sign;
-    } else {  // subnormal: value = man * 2^-24
-      float f = std::ldexp(float(man), -24);
-      std::memcpy(&bits, &f, 4);
-      bits |= sign;
-    }
-  } else if (exp == 31) {
-    bits = sign | 0x7f800000u | (man << 13);
-  } else {
-    bits = sign | ((exp + 112u) << 23) | (man << 13);
-  }
-  float f;
-  std::memcpy(&f, &bits, 4);
-  return f;
-}
 
 bool envFlag(const char* name, const char* value = nullptr) {
   const char* v = std::getenv(name);
@@ -417,7 +397,7 @@ struct HeadlessContext::Impl {
     if (half) {
       const uint16_t* src = static_cast<const uint16_t*>(readback.mapped());
       for (size_t i = 0; i < size_t(width) * height; ++i)
-        for (int c = 0; c < 3; ++c) frame.image.rgb[i * 3 + c] = halfToFloat(src[i * 4 + c]);
+        for (int c = 0; c < 3; ++c) frame.image.rgb[i * 3 + c] = glm::unpackHalf1x16(src[i * 4 + c]);
     } else {
       const float* src = static_cast<const float*>(readback.mapped());
       for (size_t i = 0; i < size_t(width) * height; ++i)
