@@ -33,7 +33,7 @@ set(test_env_list ${test_env})  # for add_test ENVIRONMENT, which takes the list
 # `cmake -E env ...` as the target's CROSSCOMPILING_EMULATOR, which discovery and every test use.
 function(lightshafts_discover_tests target)
   set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;${test_env}")
-  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST ${ARGN})
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES ${ARGN})
 endfunction()
 
 # Unit tests: no Vulkan device needed.
