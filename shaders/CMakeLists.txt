@@ -40,9 +40,12 @@ endfunction()
 lightshafts_embed_shaders(lightshafts_shaders lightshafts_spv ${CMAKE_CURRENT_SOURCE_DIR}
   surface.comp
   decompose.comp
+  hulls.comp
   scan.comp
   shafts.vert
   shafts.frag
+  volumes.vert
+  volumes.frag
   composite.vert
   composite.frag
   conventional.vert

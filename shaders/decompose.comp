@@ -16,6 +16,7 @@
 // therefore independent of scheduling and the additive image is bit-for-bit reproducible.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#include "volume_view.glsl"
 
 layout(local_size_x = LS_DECOMPOSE_GROUP_SIZE) in;
 layout(constant_id = kSpecEmit) const bool kEmit = false;
@@ -35,10 +36,6 @@ uint gCursor;  // triangles counted (count pass) or next triangle slot (emit pas
 uint gLimit;   // emit pass: end of this volume's slots (the count pass's count may differ from the
               // emit pass's in borderline rounding, since the two are compiled separately)
 
-vec3 toView(vec3 x) {
-  vec3 d = x - frame.eye.xyz;
-  return vec3(dot(frame.right.xyz, d), dot(frame.up.xyz, d), dot(frame.forward.xyz, d));
-}
 
 // ---- per tetrahedron state ----------------------------------------------------------------------
 const int kMaxFaces = 5;
@@ -379,52 +376,6 @@ void processTet(vec3 P[4], vec3 C[4]) {
 }
 
 // ---- per volume -----------------------------------------------------------------------------------
-bool outsideFrustum(vec3 pts[6]) {
-  float tx = frame.eye.w * 1.01, ty = frame.right.w * 1.01;
-  bool r = true, l = true, u = true, d = true, n = true;
-  for (int i = 0; i < 6; ++i) {
-    vec3 p = toView(pts[i]);
-    r = r && p.x > tx * p.z;
-    l = l && -p.x > tx * p.z;
-    u = u && p.y > ty * p.z;
-    d = d && -p.y > ty * p.z;
-    n = n && p.z < frame.forward.w;
-  }
-  return r || l || u || d || n;
-}
-
-// Narrows [sLo, sHi] to the part of the volume that can be seen: for each half-space of the view
-// frustum (near plane and sides) the cross-section Delta(s) meets it iff one of its vertices does,
-// and each vertex's signed distance is affine in s, so every plane allows a half-line of s (or
-// all, or nothing); their intersection bounds the visible piece. Conservative: a cross-section
-// meeting every half-space need not meet the frustum, but nothing visible is cut.
-void trimToView(vec3 S[3], vec3 t[3], inout float sLo, inout float sHi) {
-  float tx = 1.05 * frame.eye.w, ty = 1.05 * frame.right.w;  // 5% margin against rounding
-  for (int pl = 0; pl < 5; ++pl) {
-    // inward plane in view space: dot(n, x) + w >= 0
-    vec4 P = pl == 0 ? vec4(0.0, 0.0, 1.0, -frame.forward.w)
-           : pl == 1 ? vec4(-1.0, 0.0, tx, 0.0)
-           : pl == 2 ? vec4(1.0, 0.0, tx, 0.0)
-           : pl == 3 ? vec4(0.0, -1.0, ty, 0.0)
-                     : vec4(0.0, 1.0, ty, 0.0);
-    float lower = 1e30, upper = -1e30;
-    bool all = false;
-    for (int k = 0; k < 3; ++k) {
-      float a = dot(P.xyz, toView(S[k])) + P.w;
-      vec3 dv = vec3(dot(frame.right.xyz, t[k]), dot(frame.up.xyz, t[k]), dot(frame.forward.xyz, t[k]));
-      float b = dot(P.xyz, dv);
-      if (b > 0.0) lower = min(lower, -a / b);
-      else if (b < 0.0) upper = max(upper, -a / b);
-      else if (a >= 0.0) all = true;
-    }
-    if (all || (upper >= lower)) continue;  // the union of the half-lines is everything
-    if (lower < 1e30 && upper > -1e30) continue;  // two disjoint pieces: keep the hull (all)
-    if (lower < 1e30) sLo = max(sLo, lower);
-    else if (upper > -1e30) sHi = min(sHi, upper);
-    else { sHi = sLo; return; }  // no vertex ever inside this half-space
-  }
-}
-
 void main() {
   uint volumes = frame.counts.z;
   gVolume = gl_GlobalInvocationID.x;
@@ -433,10 +384,7 @@ void main() {
   gLimit = kEmit ? min(counts[gVolume + 1u], batch.windowEnd) : 0u;
   if (kEmit && (gLimit <= gCursor || counts[gVolume + 1u] <= batch.windowBegin)) return;  // not in this batch
 
-  uint n = frame.counts.x;
-  uint cell = gVolume / 2u, i = cell % (n - 1u), j = cell / (n - 1u);
-  uint a = j * n + i;
-  uvec3 idx = (gVolume % 2u) == 0u ? uvec3(a, a + 1u, a + n + 1u) : uvec3(a, a + n, a + n + 1u);
+  uvec3 idx = volumeVertices(gVolume);
   vec3 S[3], t[3];
   float flux = 0.0;
   float reach = 0.0;
@@ -461,36 +409,9 @@ void main() {
   if (keep) {
     // Split points: where the cross-section seen along the mean beam direction inverts.
     float levels[8];
-    int numLevels = 0;
-    levels[numLevels++] = sLo;
-    // D(s) ~ c0 + c1 s + c2 s^2: the cross-section's area seen along the mean beam direction.
-    vec3 tb = normalize(t[0] + t[1] + t[2]);
-    vec3 e1 = S[1] - S[0], e2 = S[2] - S[0], d1 = t[1] - t[0], d2 = t[2] - t[0];
-    float c0 = dot(cross(e1, e2), tb);
-    float c1 = dot(cross(e1, d2) + cross(d1, e2), tb);
-    float c2 = dot(cross(d1, d2), tb);
-    if (frame.options.y != 0u) {
-      float roots[2];
-      int nr = 0;
-      if (abs(c2) > 1e-12 * max(abs(c1), abs(c0))) {
-        float disc = c1 * c1 - 4.0 * c2 * c0;
-        if (disc > 0.0) {
-          float qq = -0.5 * (c1 + sign(c1) * sqrt(disc));
-          if (c1 == 0.0) qq = -0.5 * sqrt(disc);
-          roots[nr++] = qq / c2;
-          if (qq != 0.0) roots[nr++] = c0 / qq;
-        }
-      } else if (c1 != 0.0) {
-        roots[nr++] = -c0 / c1;
-      }
-      if (nr == 2 && roots[0] > roots[1]) {
-        float tmp = roots[0]; roots[0] = roots[1]; roots[1] = tmp;
-      }
-      float margin = 1e-3 * (sHi - sLo);
-      for (int r = 0; r < nr; ++r)
-        if (roots[r] > sLo + margin && roots[r] < sHi - margin) levels[numLevels++] = roots[r];
-    }
-    levels[numLevels++] = sHi;
+    vec3 dpoly;  // D(s) ~ dpoly.x + dpoly.y s + dpoly.z s^2
+    int numLevels = splitLevels(S, t, sLo, sHi, levels, dpoly);
+    float c0 = dpoly.x, c1 = dpoly.y, c2 = dpoly.z;
     // Pieces along the rays: at least render.segments per interval; a piece is cut short where
     // the refraction vectors' spread over it exceeds shape_tolerance times the triangle's size, and
     // where the cross-section D(s) changes by more than focus_tolerance of itself (near a focus

@@ -26,7 +26,12 @@ namespace {
 // Memory budget of the sub-volume vertex buffer (one batch of triangles); frames that need more
 // emit and draw several batches in turn. Also capped by the device's maxStorageBufferRange.
 constexpr VkDeviceSize kVertexBudgetBytes = VkDeviceSize(256) << 20;
-constexpr uint32_t kTrianglesPerVolumeGuess = 8;
+// The first frame's plan, in triangles per volume of the grid (later frames plan from the
+// triangles the slot's previous frame needed): a volume's hull fans into about 3 triangles (the
+// default view: 3.3 per kept volume, half the volumes kept); the tetrahedra regions of the default
+// view need about 45 per volume of the grid.
+constexpr uint32_t kHullTrianglesPerVolumeGuess = 6;
+constexpr uint32_t kTetTrianglesPerVolumeGuess = 48;
 
 glm::vec4 v4(const Vec3& v, double w) { return {float(v[0]), float(v[1]), float(v[2]), float(w)}; }
 
@@ -54,11 +59,11 @@ struct Renderer::Impl {
   passes::PassContext passCtx;
 
   std::unique_ptr<passes::SurfacePass> surfacePass;
-  std::unique_ptr<passes::DecomposePass> decomposePass;
+  std::shared_ptr<passes::DecomposePass> decomposePass;
   std::shared_ptr<passes::ShaftsPass> shaftsPass;
   std::shared_ptr<passes::CompositePass> compositePass;
   std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
-  bool trivialShading = false;
+  uint32_t shading = gpu::kShadingFull;  // setTrivialShading / setCrossingCount
 
   // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
   gpu::Image dummyDepth;
@@ -79,6 +84,7 @@ struct Renderer::Impl {
     bool statisticsRecorded = false;
     double cpuRecordMs = 0;
     bool conventional = false;  // the slot's last frame used the conventional method
+    uint64_t sceneVersion = 0;  // Impl::sceneVersion when the slot's last frame was recorded
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -89,8 +95,10 @@ struct Renderer::Impl {
   uint32_t gridN = 0;
   uint32_t capacity = 0;         // triangles per batch (the vertex buffer's size)
   uint32_t batches = 1;          // batches recorded per frame
-  uint32_t maxBatchTriangles = 0;
-  uint32_t pendingCapacity = 0;  // triangles the next frame needs (from an overflowed frame)
+  VkDeviceSize maxBatchBytes = 0;  // the vertex buffer's limit (budget, maxStorageBufferRange)
+  Decomposition decomposition = Decomposition::Volumes;  // of the current decomposePass and capacity
+  uint32_t plannedTriangles = 0;  // the first frame's guess after setScene (planBatches)
+  uint64_t sceneVersion = 0;      // setScene count: a slot's counters are of this scene or not
 
   std::vector<std::pair<uint64_t, std::shared_ptr<void>>> retired;  // (frame of retirement, object)
   uint64_t frameCounter = 0;
@@ -108,6 +116,10 @@ struct Renderer::Impl {
   void init();
   void applyScene(const Scene& s);
   void ensureVertexCapacity(uint32_t triangles);
+  VkDeviceSize triangleBytes() const {  // one triangle of the current decomposition's vertices
+    return 3 * (decomposition == Decomposition::Volumes ? sizeof(gpu::HullVertexGpu) : sizeof(gpu::ShaftVertexGpu));
+  }
+  void planBatches(const Slot& slot);
   void writeUniforms(Slot& slot, uint32_t width, uint32_t height, const DepthTarget* depth) const;
   void bindSlot(Slot& slot);
   void bindDepth(Slot& slot, VkImageView view, VkImageLayout layout);
@@ -227,21 +239,46 @@ void Renderer::Impl::init() {
 
   passCtx = {&dev, info.pipelineCache, pl};
   const VkDeviceSize budget = info.vertexBufferBytes ? info.vertexBufferBytes : kVertexBudgetBytes;
-  maxBatchTriangles = uint32_t(std::max<VkDeviceSize>(std::min<VkDeviceSize>(budget, props.limits.maxStorageBufferRange) /
-                                                          (3 * sizeof(gpu::ShaftVertexGpu)), 1024));
+  maxBatchBytes = std::min<VkDeviceSize>(budget, props.limits.maxStorageBufferRange);
   // Pipelines are built by the first setScene(): create() stays cheap for hosts that build
   // renderers up front.
 }
 
+// The vertex buffer holds at least `triangles` triangles of the current decomposition (within the
+// budget and maxStorageBufferRange); it only grows. `capacity` is what it holds, in triangles.
 void Renderer::Impl::ensureVertexCapacity(uint32_t triangles) {
-  const VkDeviceSize perTriangle = 3 * sizeof(gpu::ShaftVertexGpu);
-  triangles = std::clamp<uint32_t>(triangles, 1024, maxBatchTriangles);
-  if (vertices && triangles <= capacity) return;
+  const VkDeviceSize perTriangle = triangleBytes();
+  const VkDeviceSize most = std::max<VkDeviceSize>(maxBatchBytes / perTriangle, 1024);
+  const VkDeviceSize want = std::clamp<VkDeviceSize>(triangles, 1024, most);
+  if (vertices && vertices->size() / perTriangle >= want) {
+    capacity = uint32_t(std::min(vertices->size() / perTriangle, most));
+    return;
+  }
   retire(std::move(vertices));
-  vertices = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(triangles) * perTriangle, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+  vertices = std::make_shared<gpu::Buffer>(dev, want * perTriangle, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                            gpu::MemoryKind::DeviceLocal, "sub-volume vertices");
-  capacity = triangles;
+  capacity = uint32_t(want);
   ++version;
+}
+
+// How many triangles this frame's emit may write, decided here at record time (never in
+// readStats): 25% more than the slot's previous frame of this scene needed (its counters are
+// readable, since the slot is not in flight), or, for the first frames after setScene, the
+// scene's guess (applyScene: plannedTriangles). The buffer only grows (up to its limit); the number
+// of batches follows the plan both ways.
+void Renderer::Impl::planBatches(const Slot& slot) {
+  uint32_t plan = plannedTriangles;
+  if (slot.recorded && !slot.conventional && slot.sceneVersion == sceneVersion) {
+    gpu::CountersGpu c;
+    std::memcpy(&c, slot.counters.mapped(), sizeof(c));
+    plan = uint32_t(std::min<uint64_t>(uint64_t(c.trianglesNeeded) * 5 / 4 + 1, ~0u));
+    if (c.trianglesNeeded > slot.capacity && info.diagnostics)
+      info.diagnostics("lightshafts: the last frame needed " + std::to_string(c.trianglesNeeded) +
+                       " sub-volume triangles, more than its capacity " + std::to_string(slot.capacity) +
+                       "; this frame has room for them");
+  }
+  if (plan > capacity) ensureVertexCapacity(plan);
+  batches = std::clamp<uint32_t>((plan + capacity - 1) / capacity, 1, gpu::kMaxBatches);
 }
 
 void Renderer::Impl::applyScene(const Scene& s) {
@@ -258,11 +295,22 @@ void Renderer::Impl::applyScene(const Scene& s) {
                                            gpu::MemoryKind::DeviceLocal, "volume counts");
     gridN = n;
     ++version;
-    // (the conventional method does not use it: the minimum; it grows on overflow if the method changes)
-    if (!vertices) ensureVertexCapacity(s.render.method == Method::Conventional ? 0 : volumes * kTrianglesPerVolumeGuess);
   }
+  if (!decomposePass || s.render.decomposition != decomposition) {
+    retire(std::move(decomposePass));
+    decomposition = s.render.decomposition;
+    decomposePass = std::make_shared<passes::DecomposePass>(passCtx, decomposition);
+    batches = 1;
+    capacity = 0;
+  }
+  // The first frame's guess (the conventional method does not use the buffer: the minimum; the
+  // buffer grows at record time if the method changes and a frame needs more).
+  const uint32_t volumes = 2 * (n - 1) * (n - 1);
+  const uint32_t perVolume = decomposition == Decomposition::Volumes ? kHullTrianglesPerVolumeGuess : kTetTrianglesPerVolumeGuess;
+  plannedTriangles = s.render.method == Method::Conventional ? 0 : uint32_t(std::min<uint64_t>(uint64_t(volumes) * perVolume, ~0u));
+  ensureVertexCapacity(plannedTriangles);
+  ++sceneVersion;
   if (!surfacePass) surfacePass = std::make_unique<passes::SurfacePass>(passCtx);
-  if (!decomposePass) decomposePass = std::make_unique<passes::DecomposePass>(passCtx);
   if (s.render.method == Method::Conventional && !conventionalPass)
     conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
@@ -277,7 +325,8 @@ void Renderer::Impl::ensureVariants(bool depth) {
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;
   sv.phase = s.water.phase == PhaseModel::Isotropic ? 0 : 1;
-  sv.trivial = trivialShading;
+  sv.shading = shading;
+  sv.decomposition = s.render.decomposition == Decomposition::Volumes ? 0u : 1u;
   sv.depth = depth;
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
@@ -426,12 +475,10 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   const auto cpuStart = std::chrono::steady_clock::now();
   ++frameCounter;
   collectRetired();
-  if (pendingCapacity > capacity * batches) {
-    ensureVertexCapacity(pendingCapacity);
-    batches = std::clamp<uint32_t>((pendingCapacity + capacity - 1) / capacity, 1, gpu::kMaxBatches);
-  }
-  ensureVariants(depth != nullptr);
   Slot& slot = slots[frame.slot];
+  planBatches(slot);
+  slot.sceneVersion = sceneVersion;
+  ensureVariants(depth != nullptr);
   writeUniforms(slot, target.width, target.height, depth);
   bindSlot(slot);
   if (depth) bindDepth(slot, depth->view, depthLayout);
@@ -578,7 +625,7 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     timer.end(cmd, frame.slot, gpu::GpuTimer::Raster);
     timer.begin(cmd, frame.slot, gpu::GpuTimer::Composite);
   }
-  if (compositePass->variant().ambient || compositePass->variant().surfaceTerm) {
+  if (shading != gpu::kShadingCount && (compositePass->variant().ambient || compositePass->variant().surfaceTerm)) {
     memoryBarriers(&blendsAcrossScopes, 1);
     beginScope();
     compositePass->record(cmd, fb);
@@ -654,7 +701,12 @@ Status Renderer::setScene(const Scene& scene) {
 }
 
 Status Renderer::setTrivialShading(bool trivial) {
-  impl_->trivialShading = trivial;
+  impl_->shading = trivial ? gpu::kShadingTrivial : gpu::kShadingFull;
+  return Status::success();
+}
+
+Status Renderer::setCrossingCount(bool count) {
+  impl_->shading = count ? gpu::kShadingCount : gpu::kShadingFull;
   return Status::success();
 }
 
@@ -697,12 +749,6 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
       st.primitivesRasterised = q[1];
       st.fragmentsShaded = q[2];
     }
-  }
-  if (st.overflow) {
-    impl_->pendingCapacity = std::max(impl_->pendingCapacity, uint32_t(std::min<uint64_t>(uint64_t(c.trianglesNeeded) * 5 / 4, ~0u)));
-    if (impl_->info.diagnostics)
-      impl_->info.diagnostics("lightshafts: " + std::to_string(c.trianglesNeeded) + " sub-volume triangles exceed the capacity " +
-                              std::to_string(slot.capacity) + "; growing for the next frame");
   }
   if (impl_->timestamps) {
     std::array<double, gpu::GpuTimer::kScopeCount> ms{};

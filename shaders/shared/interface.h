@@ -34,6 +34,27 @@ LS_CONST uint kMaxWaves = 64;
 // maxStorageBufferRange and the renderer's memory budget); a frame emits and draws up to this many
 // batches in turn.
 LS_CONST uint kMaxBatches = 64;
+// Volume hulls (hulls.comp) are clipped to the screen widened by this factor (a margin against
+// rounding at the border; the rasteriser clips the rest), and hulls smaller than kMinHullPixels of
+// a pixel are dropped (they hold a pixel centre only by rare coincidence, and carry no light).
+LS_CONST float kHullGuard = 1.02;
+LS_CONST float kMinHullPixels = 1.0e-6;
+// volumes.frag: tolerance of the face parameters at a piece's edges (inclusive, so that a ray
+// through an edge is seen by both faces rather than by neither; the nearest entry and exit are
+// kept, so the duplicate changes nothing).
+LS_CONST float kEdgeTolerance = 1.0e-5;
+// The eye and a piece (hulls.comp): inside by more than kEyeInsideMargin of the piece's
+// coordinates, or on its boundary (within kEyeNearMargin): then each fragment decides by the point
+// kEyeProbe of the piece's size along its ray (volumes.frag), so that the piece the rays enter
+// through a face that holds the eye is entered at the eye, and the one they leave is not crossed.
+LS_CONST float kEyeInsideMargin = 1.0e-6;
+LS_CONST float kEyeNearMargin = 1.0e-3;
+LS_CONST float kEyeProbe = 1.0e-4;
+// volumes.frag: a face hit up to this far behind the eye [m of view depth] is one at the eye
+// (rounding of a face through the eye).
+LS_CONST float kEyeFaceTolerance = 1.0e-5;
+// volumes.frag: most sub-segments a fragment integrates over (render.shape/focus_tolerance)
+LS_CONST uint kMaxSubSegments = 16;
 
 // ---- workgroup sizes ----------------------------------------------------------------------------
 // Macros, not constants: a constant in local_size_x makes SPIR-V use LocalSizeId, which needs the
@@ -55,6 +76,7 @@ LS_CONST uint kBindingDepth = 5;     // sampler2D of the host's depth (optional)
 
 // ShaftVertexGpu.flags
 LS_CONST uint kFlagEyeEntry = 1u;  // the segment starts at the eye (the eye is inside the volume)
+LS_CONST uint kFlagEyeNear = 2u;   // HullVertexGpu: the eye lies on the piece's boundary (within a margin)
 
 // Specialization constant ids.
 LS_CONST uint kSpecEmit = 0;        // decompose: false = count pass, true = emit pass
@@ -63,7 +85,12 @@ LS_CONST uint kSpecPhase = 2;       // 0 isotropic, 1 Henyey-Greenstein
 LS_CONST uint kSpecHasSky = 3;      // composite: surface term present
 LS_CONST uint kSpecHasAmbient = 4;  // composite: ambient term present
 LS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
-LS_CONST uint kSpecTrivial = 6;     // shafts.frag: trivial shader (bench limit mode)
+LS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading* (bench limit and count modes)
+
+// Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
+LS_CONST uint kShadingFull = 0u;
+LS_CONST uint kShadingTrivial = 1u;  // constant colour: the raster cost without the light field
+LS_CONST uint kShadingCount = 2u;    // R = sub-volumes the ray crosses (exactly), G = fragments shaded
 
 struct FrameUniforms {
   vec4 eye;          // xyz eye [m]; w = tan(fov_y / 2) * aspect (tanX)
@@ -98,6 +125,18 @@ struct ShaftVertexGpu {
   uint flags;  // kFlag*
 };
 
+// One vertex of a volume piece's screen hull (render.decomposition = "volumes", hulls.comp): the
+// fragment stage reads the piece's corners from the surface buffer by volume id and intersects its
+// ray with the piece's exact faces (volumes.frag), so nothing but the piece is carried.
+struct HullVertexGpu {
+  vec2 ndc;     // clip-space xy (w = 1)
+  vec2 sRange;  // the piece's [s0, s1] along the refraction vectors [m]
+  uint volume;  // illumination volume id
+  uint flags;   // kFlagEyeEntry: the eye lies inside the piece (decided once per piece)
+  uint pad0;
+  uint pad1;
+};
+
 struct CountersGpu {
   uint trianglesNeeded;  // total (> batches x batch capacity: overflow)
   uint volumesKept;      // volumes that emitted at least one triangle
@@ -126,6 +165,7 @@ static_assert(sizeof(ConventionalVertexGpu) == 32);
 static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
+static_assert(sizeof(HullVertexGpu) == 32);
 static_assert(sizeof(CountersGpu) == 16 + 16 * kMaxBatches);
 static_assert(sizeof(BatchPush) == 8);
 }  // namespace lightshafts::gpu

@@ -131,18 +131,25 @@ TEST(Embedding, SynchronizationValidationIsClean) {
 TEST_F(GpuTest, BatchedFramesEqualOneBatchFrames) {
   HeadlessContext& ctx = sharedContext();
   const Scene s = smallDefaultScene(96, 64, 24);
-  const HeadlessContext::Frame whole = renderGpu(s);
-  ASSERT_EQ(whole.stats.batches, 1u);
-  DeviceInfo small = ctx.deviceInfo();
-  small.vertexBufferBytes = 1024 * 3 * 48;  // 1024 triangles per batch
-  auto r = Renderer::create(small);
-  ASSERT_TRUE(r);
-  ASSERT_TRUE(r.value()->setScene(s));
-  const HeadlessContext::Frame batched = ctx.render(*r.value(), 96, 64);
-  EXPECT_EQ(batched.stats.trianglesNeeded, whole.stats.trianglesNeeded);
-  EXPECT_EQ(batched.stats.batches, (whole.stats.trianglesNeeded * 5 / 4 + 1023) / 1024);
-  EXPECT_GT(batched.stats.batches, 2u);
-  EXPECT_TRUE(identical(batched.image, whole.image));
+  for (const Decomposition d : {Decomposition::Volumes, Decomposition::Tetrahedra}) {
+    SCOPED_TRACE(d == Decomposition::Volumes ? "volumes" : "tetrahedra");
+    Scene sd = s;
+    sd.render.decomposition = d;
+    const HeadlessContext::Frame one = renderGpu(sd);
+    ASSERT_EQ(one.stats.batches, 1u);
+    DeviceInfo small = ctx.deviceInfo();
+    small.vertexBufferBytes = 1024 * 3 * 48;  // 1024 triangles of tetrahedra regions (1536 of hulls) per batch
+    auto r = Renderer::create(small);
+    ASSERT_TRUE(r);
+    ASSERT_TRUE(r.value()->setScene(sd));
+    const HeadlessContext::Frame batched = ctx.render(*r.value(), 96, 64);
+    EXPECT_EQ(batched.attempts, 1) << "the first frame's capacity is planned at record time, from the scene";
+    EXPECT_FALSE(batched.stats.overflow);
+    EXPECT_EQ(batched.stats.trianglesNeeded, one.stats.trianglesNeeded);
+    EXPECT_GE(batched.stats.triangleCapacity, batched.stats.trianglesNeeded);
+    EXPECT_GT(batched.stats.batches, 2u);
+    EXPECT_TRUE(identical(batched.image, one.image));
+  }
 }
 
 // Misuse at the boundary gives an error value that names the problem, never an abort.

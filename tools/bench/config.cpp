@@ -13,6 +13,7 @@ const std::vector<Knob>& knobs() {
       {"grid", "integer >= 2", "surface grid vertices per side (surface.resolution; 2 (N-1)^2 triangles)"},
       {"size", "WxH, e.g. 640x480", "image size in pixels (camera.width x camera.height)"},
       {"method", "proposed | conventional", "rendering method (render.method)"},
+      {"decomposition", "volumes | tetrahedra", "proposed: one hull per volume piece (the paper's) or the 2002 tetrahedra"},
       {"quadrature", "closed_form | gauss2 | gauss4", "per-fragment integral of the proposed method"},
       {"shape_tolerance", "number > 0", "proposed: split where the rays spread by this x triangle size"},
       {"focus_tolerance", "number > 0", "proposed: split where the cross-section changes by this fraction"},
@@ -20,7 +21,9 @@ const std::vector<Knob>& knobs() {
       {"split_foci", "on | off", "proposed: split volumes at caustic foci"},
       {"slabs", "integer >= 1", "conventional: slabs per illumination volume"},
       {"target", "rgba32f | rgba16f", "float precision of the accumulation (colour) target"},
-      {"shader", "full | trivial", "shafts fragment shader: the method's, or constant colour (the shading-cost floor)"},
+      {"shader", "full | trivial | count",
+       "shafts fragment shader: the method's, constant colour (the shading-cost floor), or the crossing count (the "
+       "intersections without the light integral)"},
       {"vertex_budget", "MiB >= 1", "memory of the sub-volume vertex buffer (one batch; capped by maxStorageBufferRange)"},
       {"time", "seconds", "surface time (waves move with omega^2 = g k)"},
       {"zenith", "degrees in [0, 90]", "sun zenith angle (sun.zenith_deg)"},
@@ -127,6 +130,10 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     if (v == "proposed") scene.render.method = Method::Proposed;
     else if (v == "conventional") scene.render.method = Method::Conventional;
     else bad(k, v, "the bench times the GPU methods only");
+  } else if (k == "decomposition") {
+    if (v == "volumes") scene.render.decomposition = Decomposition::Volumes;
+    else if (v == "tetrahedra") scene.render.decomposition = Decomposition::Tetrahedra;
+    else bad(k, v, "unknown decomposition");
   } else if (k == "quadrature") {
     if (v == "closed_form") scene.render.quadrature = Quadrature::ClosedForm;
     else if (v == "gauss2") scene.render.quadrature = Quadrature::Gauss2;
@@ -149,8 +156,9 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     else if (v == "rgba16f") rs.halfTarget = true;
     else bad(k, v, "unknown format");
   } else if (k == "shader") {
-    if (v == "full") rs.trivial = false;
-    else if (v == "trivial") rs.trivial = true;
+    if (v == "full") rs.trivial = rs.count = false;
+    else if (v == "trivial") rs.trivial = true, rs.count = false;
+    else if (v == "count") rs.trivial = false, rs.count = true;
     else bad(k, v, "unknown shader");
   } else if (k == "vertex_budget") {
     rs.vertexBudgetBytes = uint64_t(integer(k, v, 1)) << 20;

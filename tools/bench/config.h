@@ -31,6 +31,7 @@ struct Config {
 struct RenderSettings {
   bool halfTarget = false;  // target=rgba16f
   bool trivial = false;     // shader=trivial
+  bool count = false;       // shader=count (Renderer::setCrossingCount)
   uint64_t vertexBudgetBytes = 0;  // vertex_budget=MiB (DeviceInfo::vertexBufferBytes; 0 = default)
 };
 

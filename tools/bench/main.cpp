@@ -41,7 +41,7 @@ struct Options {
   std::vector<std::string> compare;
   int warmup = 1, reps = 5;
   std::string json, plot, referenceCache;
-  bool accuracy = false, list = false;
+  bool accuracy = false, list = false, crossings = false;
   std::optional<uint32_t> referenceGrid;
   double threshold = 0.01;
 };
@@ -96,6 +96,8 @@ struct Bench {
     renderer = std::move(r.value());
     if (Status s = renderer->setScene(job.scene); !s) throw std::runtime_error(s.error().message);
     if (Status s = renderer->setTrivialShading(job.settings.trivial); !s) throw std::runtime_error(s.error().message);
+    if (job.settings.count)
+      if (Status s = renderer->setCrossingCount(true); !s) throw std::runtime_error(s.error().message);
     result.config = job.config;
     result.scene = job.scene;
     result.settings = job.settings;
@@ -118,6 +120,33 @@ struct Bench {
     c.vertices = f.stats.verticesShaded;
     c.batches = f.stats.batches;
     lastImage = std::move(f.image);
+  }
+  // Untimed frames in the renderer's crossing-count mode: G summed over the image is the fragments
+  // this configuration shades (one per covered pixel; pipeline statistics count lavapipe's whole
+  // SIMD blocks), R with the "volumes" decomposition the sub-volumes each ray crosses (counted
+  // exactly by its ray/piece intersection, whatever this configuration's decomposition).
+  void countCrossings() {
+    if (job.scene.render.method != Method::Proposed) return;
+    auto check = [](Status st) {
+      if (!st) throw std::runtime_error(st.error().message);
+    };
+    auto sums = [&](const Scene& s) {
+      check(renderer->setScene(s));
+      check(renderer->setCrossingCount(true));
+      HeadlessContext::Frame f = ctx->render(*renderer, s.camera.width, s.camera.height);
+      std::pair<double, double> rg{0, 0};
+      for (size_t i = 0; i < f.image.rgb.size(); i += 3) rg.first += f.image.rgb[i], rg.second += f.image.rgb[i + 1];
+      return rg;
+    };
+    const auto own = sums(job.scene);
+    result.counters.coveredFragments = own.second;
+    Scene s = job.scene;
+    s.render.decomposition = Decomposition::Volumes;
+    result.counters.crossings = job.scene.render.decomposition == Decomposition::Volumes ? own.first : sums(s).first;
+    result.counters.pixels = double(s.camera.width) * s.camera.height;
+    check(renderer->setTrivialShading(job.settings.trivial));
+    if (job.settings.count) check(renderer->setCrossingCount(true));
+    check(renderer->setScene(job.scene));
   }
 };
 
@@ -197,6 +226,7 @@ int run(const Options& o, std::vector<Job> jobs, char** argv) {
                             b.result.samples.back().gpu.frame);
     }
     if (tty) std::fprintf(stderr, "\n");
+    if (o.crossings) a.countCrossings(), b.countCrossings();
     contexts.checkValidation();
     if (o.accuracy) {
       const ImageRgb& ra = refs.get(a.job.scene, refGrid[a.job.config.preset]);
@@ -244,6 +274,8 @@ int run(const Options& o, std::vector<Job> jobs, char** argv) {
     if (tty) std::fprintf(stderr, "\n");
     contexts.checkValidation();
     if (o.accuracy) measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+    if (o.crossings) b.countCrossings();
+    contexts.checkValidation();
     results.push_back(std::move(b.result));
   }
   if (o.accuracy) markPareto(results);
@@ -302,6 +334,9 @@ int main(int argc, char** argv) {
   app.add_option("--reps", o.reps, "Timed frames per configuration (default 5)")->check(CLI::Range(1, 1000));
   app.add_option("--json", o.json, "Write the results in Google Benchmark's JSON layout (its compare.py works on them)");
   app.add_option("--plot", o.plot, "Write a PNG plot: error vs time with the Pareto front (--accuracy), else time vs grid/size");
+  app.add_flag("--crossings", o.crossings,
+               "Count exactly the sub-volumes each ray crosses (one extra frame per configuration) and report\n"
+               "fragments per pixel, crossings per pixel, fragments / crossings and triangles per kept volume");
   app.add_flag("--accuracy", o.accuracy, "Render the CPU reference once per scene and report each configuration's relative RMSE");
   app.add_option("--reference-grid", o.referenceGrid, "--accuracy: surface grid of the reference (default: the finest grid in the run)")
       ->check(CLI::Range(2u, 4096u));

@@ -60,11 +60,11 @@ void markPareto(std::vector<Result>& results) {
     const double t = r.stat(4).median, e = *r.relativeRmse;
     bool dominated = false;
     for (const Result& o : results) {
-      if (&o == &r || o.config.preset != r.config.preset || !o.relativeRmse || o.settings.trivial) continue;
+      if (&o == &r || o.config.preset != r.config.preset || !o.relativeRmse || o.settings.trivial || o.settings.count) continue;
       const double ot = o.stat(4).median, oe = *o.relativeRmse;
       if (ot <= t && oe <= e && (ot < t || oe < e)) dominated = true;
     }
-    r.pareto = !dominated && !r.settings.trivial;
+    r.pareto = !dominated && !r.settings.trivial && !r.settings.count;
   }
 }
 
@@ -97,7 +97,7 @@ std::vector<Fit> fitScaling(const std::vector<Result>& results) {
     for (const Result& r : results) {
       bool has = false;
       for (const auto& s : r.config.settings) has = has || s.first == key;
-      if (has && !r.settings.trivial) groups[{r.config.preset, othersOf(r.config, key)}].push_back(&r);
+      if (has && !r.settings.trivial && !r.settings.count) groups[{r.config.preset, othersOf(r.config, key)}].push_back(&r);
     }
     for (const auto& [g, members] : groups) {
       if (members.size() < 2) continue;
@@ -148,6 +148,24 @@ void printTable(const std::vector<Result>& results, bool accuracy) {
   }
   std::printf("(medians over the timed frames; sum/fr = (surface+decomp+raster+composite) / frame; wall = CPU time\n"
               " around submit+wait; record = CPU time in Renderer::record)\n");
+  bool anyCrossings = false;
+  for (const Result& r : results) anyCrossings = anyCrossings || r.counters.pixels > 0;
+  if (!anyCrossings) return;
+  std::printf("\n%-34s %12s %12s %12s %14s %14s\n", "configuration", "crossed/px", "fragments/px", "frag/crossed",
+              "lanes/crossed", "tris/kept vol");
+  for (const Result& r : results) {
+    if (!(r.counters.pixels > 0)) continue;
+    std::string name = r.config.preset + " " + r.config.label();
+    if (name.size() > 34) name = name.substr(0, 31) + "...";
+    const double cpp = r.counters.crossings / r.counters.pixels, fpp = r.counters.coveredFragments / r.counters.pixels;
+    const double lanes = r.counters.statistics ? double(r.counters.fragments) / r.counters.pixels : 0.0;
+    std::printf("%-34s %12.1f %12.1f %12.3f %14.3f %14.2f\n", name.c_str(), cpp, fpp, cpp > 0 ? fpp / cpp : 0.0,
+                cpp > 0 ? lanes / cpp : 0.0, r.counters.volumesKept ? double(r.counters.triangles) / r.counters.volumesKept : 0.0);
+  }
+  std::printf("(crossed/px: sub-volumes (volumes, or their pieces between caustic foci) a pixel's ray crosses, counted\n"
+              " exactly by the volumes decomposition's ray/piece intersection; fragments/px: fragments shaded, one per\n"
+              " covered pixel; lanes/crossed: fragment-shader invocations of pipeline statistics per crossing (lavapipe\n"
+              " counts whole SIMD blocks of partly covered pixels), the cost that lavapipe pays)\n");
 }
 
 void printFits(const std::vector<Fit>& fits) {
@@ -202,6 +220,13 @@ nlohmann::json toGoogleBenchmarkJson(const std::vector<Result>& results, const s
           b["triangles"] = r.counters.triangles;
           b["vertices"] = 3.0 * r.counters.triangles;
           b["batches"] = r.counters.batches;
+          if (r.counters.pixels > 0) {
+            b["crossings_per_pixel"] = r.counters.crossings / r.counters.pixels;
+            b["fragments_per_pixel"] = r.counters.coveredFragments / r.counters.pixels;
+            if (r.counters.crossings > 0) b["fragments_per_crossing"] = r.counters.coveredFragments / r.counters.crossings;
+            if (r.counters.statistics && r.counters.crossings > 0)
+              b["invocations_per_crossing"] = double(r.counters.fragments) / r.counters.crossings;
+          }
           if (r.counters.statistics) {
             b["fragments_shaded"] = double(r.counters.fragments);
             b["primitives_rasterised"] = double(r.counters.primitives);
@@ -344,7 +369,7 @@ void plotPareto(const std::string& path, const std::vector<Result>& results) {
   double tmin = 1e300, tmax = 0, emin = 1e300, emax = 0;
   std::vector<std::string> presets;
   for (const Result& r : results) {
-    if (!r.relativeRmse || r.settings.trivial) continue;
+    if (!r.relativeRmse || r.settings.trivial || r.settings.count) continue;
     const double t = r.stat(4).median, e = std::max(*r.relativeRmse, 1e-6);
     tmin = std::min(tmin, t), tmax = std::max(tmax, t), emin = std::min(emin, e), emax = std::max(emax, e);
     if (std::find(presets.begin(), presets.end(), r.config.preset) == presets.end()) presets.push_back(r.config.preset);
@@ -359,7 +384,7 @@ void plotPareto(const std::string& path, const std::vector<Result>& results) {
     const float* c = kColours[i % 6];
     std::vector<std::pair<double, double>> front;
     for (const Result& r : results) {
-      if (r.config.preset != presets[i] || !r.relativeRmse || r.settings.trivial) continue;
+      if (r.config.preset != presets[i] || !r.relativeRmse || r.settings.trivial || r.settings.count) continue;
       const double t = r.stat(4).median, e = std::max(*r.relativeRmse, 1e-6);
       const int x = ax.px(t), y = ax.py(e);
       if (r.pareto) {

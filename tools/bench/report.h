@@ -24,6 +24,8 @@ struct Counters {
   uint32_t volumes = 0, volumesKept = 0, triangles = 0, batches = 1;
   bool statistics = false;
   uint64_t fragments = 0, primitives = 0, vertices = 0;
+  double crossings = 0, pixels = 0;  // --crossings: sub-volumes crossed, summed over the image's pixels
+  double coveredFragments = 0;       // --crossings: fragments shaded, one per covered pixel
 };
 
 struct Stat {

@@ -12,6 +12,8 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
   app.add_option("--resolution", opt.resolution, "Surface grid vertices per side (overrides surface.resolution)");
   app.add_option("--time", opt.time, "Surface time in seconds (overrides surface.time; waves move with omega^2 = g k)");
   app.add_option("--method", opt.method, "proposed | reference | conventional (overrides render.method)");
+  app.add_option("--decomposition", opt.decomposition,
+                 "Proposed method's volume decomposition: volumes (the paper's, default) | tetrahedra (2002)");
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
   app.add_option("--shape-tolerance", opt.shapeTolerance, "Proposed method: split pieces where the rays spread by more than this x triangle size (render.shape_tolerance)");
@@ -25,6 +27,9 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
   app.add_option("--repeat", opt.repeat, "GPU methods: render N frames and report the last, and the median frame time (CPU prepare + GPU) of frames 2..N (the first pays for shader JIT)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("-q,--quiet", opt.quiet, "Print nothing but errors");
+  app.add_flag("--count-crossings", opt.countCrossings,
+               "Diagnostic (proposed method): write counts instead of light, R = sub-volumes each pixel's ray crosses\n"
+               "(exact with --decomposition volumes), G = fragments shaded per pixel");
 }
 
 Method parseMethod(const std::string& s) {
@@ -32,6 +37,12 @@ Method parseMethod(const std::string& s) {
   if (s == "reference") return Method::Reference;
   if (s == "conventional") return Method::Conventional;
   throw SceneError("--method: unknown method \"" + s + "\" (expected proposed, reference or conventional)");
+}
+
+Decomposition parseDecomposition(const std::string& s) {
+  if (s == "volumes") return Decomposition::Volumes;
+  if (s == "tetrahedra") return Decomposition::Tetrahedra;
+  throw SceneError("--decomposition: unknown decomposition \"" + s + "\" (expected volumes or tetrahedra)");
 }
 
 Quadrature parseQuadrature(const std::string& s) {
@@ -52,6 +63,7 @@ void applyOverrides(const RenderOptions& opt, Scene& s) {
   if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
   if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
   if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
+  if (!opt.decomposition.empty()) s.render.decomposition = parseDecomposition(opt.decomposition);
   validateScene(s);
 }
 

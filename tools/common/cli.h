@@ -16,6 +16,7 @@ struct RenderOptions {
   std::optional<double> time;
   std::string method;             // proposed | reference | conventional (overrides render.method)
   std::string quadrature;         // closed_form | gauss2 | gauss4
+  std::string decomposition;      // volumes | tetrahedra
   std::optional<uint32_t> slabs;
   std::optional<double> shapeTolerance, focusTolerance;
   unsigned threads = 0;           // reference: worker threads (0 = all cores)
@@ -23,6 +24,7 @@ struct RenderOptions {
   std::string device;             // Vulkan device name substring or index
   bool validation = false;
   bool quiet = false;
+  bool countCrossings = false;    // diagnostic image: R = sub-volumes crossed, G = fragments shaded per pixel
   uint32_t repeat = 1;           // GPU: render this many frames, report the last (warm) one
 };
 
@@ -40,5 +42,6 @@ bool checkOutputPath(const std::string& path, const char* extension, const char*
 
 Method parseMethod(const std::string& s);          // throws SceneError naming --method
 Quadrature parseQuadrature(const std::string& s);  // throws SceneError naming --quadrature
+Decomposition parseDecomposition(const std::string& s);  // throws SceneError naming --decomposition
 
 }  // namespace lightshafts::tools

@@ -54,6 +54,7 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   if (!renderer) throw std::runtime_error(renderer.error().message);
   Status s = renderer.value()->setScene(scene);
   if (!s) throw std::runtime_error(s.error().message);
+  if (opt.countCrossings) renderer.value()->setCrossingCount(true);
   HeadlessContext::Frame f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
   // Per-frame time as the paper counts it: CPU preparation (conventional) + GPU frame; the
   // median over frames 2..N (the first pays for shader JIT and buffer growth).

@@ -104,7 +104,7 @@ struct FrameStats {
   uint32_t batches = 1;           // emit+draw batches recorded (> 1 when a frame needs more triangles
                                   // than the vertex buffer's budget / maxStorageBufferRange allow)
   bool overflow = false;        // trianglesNeeded > capacity: the frame dropped geometry; the
-                                // capacity grows for the next record(), render the frame again
+                                // next record() into this slot makes room, render the frame again
   // Conventional method (render.method = conventional): trianglesNeeded counts its screen
   // triangles; it prepares the frame on the CPU inside record(), which takes cpuPrepareMs.
   uint32_t tetrahedra = 0;      // conventional method: projected tetrahedra drawn
@@ -122,6 +122,11 @@ class Renderer {
   // Benchmark mode: shade the shafts with a constant-colour fragment shader (same geometry, same
   // rasterisation), the lower bound on the shafts pass's cost on a given rasteriser. Off by default.
   Status setTrivialShading(bool trivial);
+  // Diagnostic mode (bench): the shafts pass writes counts instead of light, R = the sub-volumes
+  // (volumes, or pieces of a volume between caustic foci) this pixel's ray crosses, counted exactly
+  // by the "volumes" decomposition's ray/piece intersection (0 with "tetrahedra"), G = fragments
+  // shaded; the composite pass is skipped. Off by default; setTrivialShading(false) ends it too.
+  Status setCrossingCount(bool count);
   Status record(VkCommandBuffer cmd, const FrameInputs& frame);
   Result<FrameStats> readStats(uint32_t slot);
   const std::string& deviceName() const;

@@ -65,16 +65,26 @@ struct Sky {
 
 enum class Method { Proposed, Reference, Conventional };
 
+// How the proposed method cuts the illumination volumes for the graphics pass (docs/architecture.md):
+// Volumes, the paper's: each volume (each piece between caustic foci) drawn once as its screen
+// hull, its ray's exact entry and exit found per fragment; Tetrahedra, the 2002 subdivision kept
+// for comparison: pieces along the rays, three tetrahedra each, split on screen.
+enum class Decomposition { Volumes, Tetrahedra };
+
 // How each fragment integrates its segment (a speed/accuracy knob of the proposed method).
 enum class Quadrature { ClosedForm, Gauss2, Gauss4 };
 
 struct Render {
   double maxDistance = 60.0;  // [m] where view rays end if they meet nothing
   Method method = Method::Proposed;
+  Decomposition decomposition = Decomposition::Volumes;
   Quadrature quadrature = Quadrature::ClosedForm;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
-  double shapeTolerance = 0.5;   // split where the rays' spread over a piece exceeds this x triangle size
-  double focusTolerance = 0.25;  // split where the cross-section changes by more than this fraction
+  // Tetrahedra: split a volume along its rays where the rays' spread over a piece exceeds this x
+  // triangle size, or where its cross-section changes by more than this fraction; Volumes: the same
+  // criteria set the sub-segments each fragment integrates over.
+  double shapeTolerance = 0.5;
+  double focusTolerance = 0.25;
   uint32_t segments = 1;      // minimum pieces per volume along the rays (more are added automatically), >= 1
   uint32_t slabs = 8;         // conventional method: slabs per volume
 };

@@ -1,17 +1,26 @@
 #include "passes/decompose_pass.h"
 
 #include <lightshafts_spv/decompose_comp.h>
+#include <lightshafts_spv/hulls_comp.h>
 #include <lightshafts_spv/scan_comp.h>
 
 #include "interface.h"
 
 namespace lightshafts::passes {
 
-DecomposePass::DecomposePass(const PassContext& ctx)
+namespace {
+template <size_t N>
+std::span<const uint32_t> spirv(const uint32_t (&code)[N]) { return code; }
+std::span<const uint32_t> decomposeSpirv(Decomposition d) {
+  return d == Decomposition::Volumes ? spirv(kHullsCompSpv) : spirv(kDecomposeCompSpv);
+}
+}  // namespace
+
+DecomposePass::DecomposePass(const PassContext& ctx, Decomposition decomposition)
     : ctx_(ctx),
-      count_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kDecomposeCompSpv, {{gpu::kSpecEmit, 0}})),
+      count_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, decomposeSpirv(decomposition), {{gpu::kSpecEmit, 0}})),
       scan_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kScanCompSpv, {})),
-      emit_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kDecomposeCompSpv, {{gpu::kSpecEmit, 1}})) {}
+      emit_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, decomposeSpirv(decomposition), {{gpu::kSpecEmit, 1}})) {}
 
 namespace {
 constexpr auto kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;

@@ -1,16 +1,19 @@
-// Decomposition pass (compute): count -> scan -> emit (shaders/decompose.comp, scan.comp).
+// Decomposition pass (compute): count -> scan -> emit. The count and emit shader is hulls.comp for
+// render.decomposition = volumes (HullVertexGpu: one hull fan per volume piece) or decompose.comp
+// for tetrahedra (ShaftVertexGpu: regions of projected tetrahedra); the scan is scan.comp.
 // Reads: FrameUniforms, surface buffer. Writes: counts (per-volume triangle counts, then offsets),
-// counters (indirect draw arguments per batch + totals), vertices (ShaftVertexGpu, 3 per triangle,
-// one batch of triangle slots at a time: recordEmit(batch k) writes slots [k C, (k+1) C)).
+// counters (indirect draw arguments per batch + totals), vertices (3 per triangle, one batch of
+// triangle slots at a time: recordEmit(batch k) writes slots [k C, (k+1) C)).
 #pragma once
 
+#include "lightshafts/scene.h"
 #include "passes/pass.h"
 
 namespace lightshafts::passes {
 
 class DecomposePass {
  public:
-  explicit DecomposePass(const PassContext& ctx);
+  DecomposePass(const PassContext& ctx, Decomposition decomposition);
   void recordCountAndScan(VkCommandBuffer cmd, const FrameBuffers& fb) const;
   void recordEmit(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch, uint32_t batchCapacity) const;
 

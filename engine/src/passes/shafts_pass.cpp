@@ -2,6 +2,8 @@
 
 #include <lightshafts_spv/shafts_frag.h>
 #include <lightshafts_spv/shafts_vert.h>
+#include <lightshafts_spv/volumes_frag.h>
+#include <lightshafts_spv/volumes_vert.h>
 
 #include <cstddef>
 
@@ -12,11 +14,17 @@ namespace lightshafts::passes {
 ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const ShaftsVariant& variant)
     : ctx_(ctx), variant_(variant) {
   gpu::GraphicsPipelineDesc d;
-  d.vertexSpirv = kShaftsVertSpv;
-  d.fragmentSpirv = kShaftsFragSpv;
+  const bool volumes = variant.decomposition == 0;
+  if (volumes) {
+    d.vertexSpirv = kVolumesVertSpv;
+    d.fragmentSpirv = kVolumesFragSpv;
+  } else {
+    d.vertexSpirv = kShaftsVertSpv;
+    d.fragmentSpirv = kShaftsFragSpv;
+  }
   d.fragmentSpec = {{gpu::kSpecQuadrature, variant.quadrature},
                     {gpu::kSpecPhase, variant.phase},
-                    {gpu::kSpecTrivial, variant.trivial ? 1u : 0u},
+                    {gpu::kSpecTrivial, variant.shading},
                     {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);

@@ -1,5 +1,6 @@
 // Shafts pass (graphics): rasterises the sub-volume triangles with additive blending and integrates
-// the in-scattered sunlight per fragment (shaders/shafts.vert, shafts.frag). Draws indirectly
+// the in-scattered sunlight per fragment (shaders/volumes.vert + volumes.frag for the volume hulls,
+// shafts.vert + shafts.frag for the tetrahedra regions). Draws indirectly
 // from the counters buffer. Recorded inside the renderer's dynamic-rendering scope.
 #pragma once
 
@@ -10,7 +11,8 @@ namespace lightshafts::passes {
 struct ShaftsVariant {
   uint32_t quadrature = 0;  // 0 closed form, 2 or 4 Gauss points
   uint32_t phase = 1;       // 0 isotropic, 1 Henyey-Greenstein
-  bool trivial = false;     // bench: constant-colour fragment shader
+  uint32_t shading = 0;     // gpu::kShading*: full, trivial (bench: constant colour), count
+  uint32_t decomposition = 0;  // 0 volumes (hull fans), 1 tetrahedra (regions)
   bool depth = false;       // host depth bound: segments are cut at the scene depth
   bool operator==(const ShaftsVariant&) const = default;
 };

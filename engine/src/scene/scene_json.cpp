@@ -485,6 +485,14 @@ const char* methodName(Method m) {
   return nullptr;
 }
 
+const char* decompositionName(Decomposition d) {
+  switch (d) {
+    case Decomposition::Volumes: return "volumes";
+    case Decomposition::Tetrahedra: return "tetrahedra";
+  }
+  return nullptr;
+}
+
 const char* quadratureName(Quadrature q) {
   switch (q) {
     case Quadrature::ClosedForm: return "closed_form";
@@ -613,7 +621,7 @@ void parseSky(const Json& j, Sky& s) {
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
-  checkKeys(j, path, {"max_distance", "method", "quadrature", "split_foci", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
+  checkKeys(j, path, {"max_distance", "method", "decomposition", "quadrature", "split_foci", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
   if (const Json* v = member(j, "max_distance")) r.maxDistance = readNumber(*v, child(path, "max_distance"));
   if (const Json* v = member(j, "method")) {
     const std::string& name = readString(*v, child(path, "method"));
@@ -621,6 +629,12 @@ void parseRender(const Json& j, Render& r) {
     else if (name == "reference") r.method = Method::Reference;
     else if (name == "conventional") r.method = Method::Conventional;
     else fail(child(path, "method"), "unknown method " + quote(name) + " (expected \"proposed\", \"reference\" or \"conventional\")");
+  }
+  if (const Json* v = member(j, "decomposition")) {
+    const std::string& name = readString(*v, child(path, "decomposition"));
+    if (name == "volumes") r.decomposition = Decomposition::Volumes;
+    else if (name == "tetrahedra") r.decomposition = Decomposition::Tetrahedra;
+    else fail(child(path, "decomposition"), "unknown decomposition " + quote(name) + " (expected \"volumes\" or \"tetrahedra\")");
   }
   if (const Json* v = member(j, "quadrature")) {
     const std::string& name = readString(*v, child(path, "quadrature"));
@@ -722,6 +736,7 @@ Scene defaultScene() {
 
   s.render.maxDistance = 60.0;
   s.render.method = Method::Proposed;
+  s.render.decomposition = Decomposition::Volumes;
   s.render.quadrature = Quadrature::ClosedForm;
   s.render.splitFoci = true;
   s.render.segments = 1;
@@ -841,6 +856,8 @@ void validateScene(const Scene& s) {
   const Render& r = s.render;
   checkInterval("render.max_distance", r.maxDistance, 0.0, false, kMaxDistance, true, "m");
   if (!methodName(r.method)) fail("render.method", "invalid value " + std::to_string(static_cast<int>(r.method)));
+  if (!decompositionName(r.decomposition))
+    fail("render.decomposition", "invalid value " + std::to_string(static_cast<int>(r.decomposition)));
   if (!quadratureName(r.quadrature)) fail("render.quadrature", "invalid value " + std::to_string(static_cast<int>(r.quadrature)));
   checkInterval("render.shape_tolerance", r.shapeTolerance, 0.01, true, 100.0, true, "");
   checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
@@ -906,6 +923,8 @@ std::string sceneToJson(const Scene& s) {
   OJson render = OJson::object();
   render["max_distance"] = s.render.maxDistance;
   render["method"] = name(methodName(s.render.method), "render.method", static_cast<int>(s.render.method));
+  render["decomposition"] = name(decompositionName(s.render.decomposition), "render.decomposition",
+                                 static_cast<int>(s.render.decomposition));
   render["quadrature"] = name(quadratureName(s.render.quadrature), "render.quadrature", static_cast<int>(s.render.quadrature));
   render["split_foci"] = s.render.splitFoci;
   render["shape_tolerance"] = s.render.shapeTolerance;

@@ -1,0 +1,53 @@
+// One illumination volume as the fragment stages see it: its corners read from the surface buffer
+// by volume id, and the light field at volume coordinates C = (w1, w2, s) (docs/conventions.md).
+// Include after common.glsl (and before it declares nothing else at binding kBindingSurface).
+#ifndef LIGHTSHAFTS_VOLUME_GLSL
+#define LIGHTSHAFTS_VOLUME_GLSL
+
+#include "volume_view.glsl"
+
+layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };
+
+// Volume data
+vec3 gS0, gE1, gE2, gT0, gT1, gT2, gF;
+float gInvC0, gEpsScale;
+vec3 gView;
+float gRayScale;
+
+void loadVolume(uint volume) {
+  uvec3 idx = volumeVertices(volume);
+  SurfaceVertexGpu v0 = sv[idx.x], v1 = sv[idx.y], v2 = sv[idx.z];
+  gS0 = v0.position.xyz;
+  gE1 = v1.position.xyz - gS0;
+  gE2 = v2.position.xyz - gS0;
+  gT0 = v0.refracted.xyz;
+  gT1 = v1.refracted.xyz;
+  gT2 = v2.refracted.xyz;
+  gF = vec3(v0.position.w, v1.position.w, v2.position.w);
+  float c0 = length(cross(gE1, gE2));
+  gInvC0 = 1.0 / c0;
+  float alpha = frame.toSun.w;
+  gEpsScale = kPi * alpha * alpha / (0.5 * c0);  // eps = min(gEpsScale s^2, kFocusEpsMax)
+}
+
+// Non-attenuated in-scatter G (per channel) and optical depth a at volume coordinates C = (w1, w2, s)
+// on the view ray at parameter lambda.
+void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
+  vec3 w = max(vec3(1.0 - C.x - C.y, C.x, C.y), vec3(0.0));
+  w /= (w.x + w.y + w.z);
+  float s = max(C.z, 0.0);
+  vec3 tw = w.x * gT0 + w.y * gT1 + w.z * gT2;
+  float tl = length(tw);
+  vec3 th = tw / tl;
+  vec3 cs = cross(gE1 + s * (gT1 - gT0), gE2 + s * (gT2 - gT0));
+  float D = abs(dot(cs, th)) * gInvC0;
+  float eps = max(min(gEpsScale * s * s, kFocusEpsMax), 1e-8);
+  float D2 = D * D, e2 = eps * eps;
+  float Deff = sqrt(sqrt(D2 * D2 + e2 * e2));
+  float f = dot(w, gF);
+  float p = phaseFunction(-dot(th, gView), kPhase, frame.scattering.w);
+  G = frame.sunIrradiance.rgb * frame.scattering.rgb * (p * f / Deff);
+  a = frame.extinction.rgb * (s * tl + lambda * gRayScale);
+}
+
+#endif

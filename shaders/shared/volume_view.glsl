@@ -1,0 +1,143 @@
+// Shared by the decomposition passes (decompose.comp: tetrahedra, hulls.comp: whole volumes): view
+// space, culling against the frustum, the visible s-range of a volume and its split points at
+// caustic foci. Include after common.glsl.
+#ifndef LIGHTSHAFTS_VOLUME_VIEW_GLSL
+#define LIGHTSHAFTS_VOLUME_VIEW_GLSL
+
+vec3 toView(vec3 x) {
+  vec3 d = x - frame.eye.xyz;
+  return vec3(dot(frame.right.xyz, d), dot(frame.up.xyz, d), dot(frame.forward.xyz, d));
+}
+
+bool outsideFrustum(vec3 pts[6]) {
+  float tx = frame.eye.w * 1.01, ty = frame.right.w * 1.01;
+  bool r = true, l = true, u = true, d = true, n = true;
+  for (int i = 0; i < 6; ++i) {
+    vec3 p = toView(pts[i]);
+    r = r && p.x > tx * p.z;
+    l = l && -p.x > tx * p.z;
+    u = u && p.y > ty * p.z;
+    d = d && -p.y > ty * p.z;
+    n = n && p.z < frame.forward.w;
+  }
+  return r || l || u || d || n;
+}
+
+// Narrows [sLo, sHi] to the part of the volume that can be seen: for each half-space of the view
+// frustum (near plane and sides) the cross-section Delta(s) meets it iff one of its vertices does,
+// and each vertex's signed distance is affine in s, so every plane allows a half-line of s (or
+// all, or nothing); their intersection bounds the visible piece. Conservative: a cross-section
+// meeting every half-space need not meet the frustum, but nothing visible is cut.
+void trimToView(vec3 S[3], vec3 t[3], inout float sLo, inout float sHi) {
+  float tx = 1.05 * frame.eye.w, ty = 1.05 * frame.right.w;  // 5% margin against rounding
+  for (int pl = 0; pl < 5; ++pl) {
+    // inward plane in view space: dot(n, x) + w >= 0
+    vec4 P = pl == 0 ? vec4(0.0, 0.0, 1.0, -frame.forward.w)
+           : pl == 1 ? vec4(-1.0, 0.0, tx, 0.0)
+           : pl == 2 ? vec4(1.0, 0.0, tx, 0.0)
+           : pl == 3 ? vec4(0.0, -1.0, ty, 0.0)
+                     : vec4(0.0, 1.0, ty, 0.0);
+    float lower = 1e30, upper = -1e30;
+    bool all = false;
+    for (int k = 0; k < 3; ++k) {
+      float a = dot(P.xyz, toView(S[k])) + P.w;
+      vec3 dv = vec3(dot(frame.right.xyz, t[k]), dot(frame.up.xyz, t[k]), dot(frame.forward.xyz, t[k]));
+      float b = dot(P.xyz, dv);
+      if (b > 0.0) lower = min(lower, -a / b);
+      else if (b < 0.0) upper = max(upper, -a / b);
+      else if (a >= 0.0) all = true;
+    }
+    if (all || (upper >= lower)) continue;  // the union of the half-lines is everything
+    if (lower < 1e30 && upper > -1e30) continue;  // two disjoint pieces: keep the hull (all)
+    if (lower < 1e30) sLo = max(sLo, lower);
+    else if (upper > -1e30) sHi = min(sHi, upper);
+    else { sHi = sLo; return; }  // no vertex ever inside this half-space
+  }
+}
+
+// Split points of [sLo, sHi] (levels[0] = sLo, ..., levels[n-1] = sHi): where the cross-section
+// seen along the mean beam direction inverts (render.split_foci), i.e. the roots of
+// D(s) = dpoly.x + dpoly.y s + dpoly.z s^2 inside the range. Returns the number of levels.
+int splitLevels(vec3 S[3], vec3 t[3], float sLo, float sHi, out float levels[8], out vec3 dpoly) {
+  int numLevels = 0;
+  levels[numLevels++] = sLo;
+  vec3 tb = normalize(t[0] + t[1] + t[2]);
+  vec3 e1 = S[1] - S[0], e2 = S[2] - S[0], d1 = t[1] - t[0], d2 = t[2] - t[0];
+  float c0 = dot(cross(e1, e2), tb);
+  float c1 = dot(cross(e1, d2) + cross(d1, e2), tb);
+  float c2 = dot(cross(d1, d2), tb);
+  dpoly = vec3(c0, c1, c2);
+  if (frame.options.y != 0u) {
+    float roots[2];
+    int nr = 0;
+    if (abs(c2) > 1e-12 * max(abs(c1), abs(c0))) {
+      float disc = c1 * c1 - 4.0 * c2 * c0;
+      if (disc > 0.0) {
+        float qq = -0.5 * (c1 + sign(c1) * sqrt(disc));
+        if (c1 == 0.0) qq = -0.5 * sqrt(disc);
+        roots[nr++] = qq / c2;
+        if (qq != 0.0) roots[nr++] = c0 / qq;
+      }
+    } else if (c1 != 0.0) {
+      roots[nr++] = -c0 / c1;
+    }
+    if (nr == 2 && roots[0] > roots[1]) {
+      float tmp = roots[0]; roots[0] = roots[1]; roots[1] = tmp;
+    }
+    float margin = 1e-3 * (sHi - sLo);
+    for (int r = 0; r < nr; ++r)
+      if (roots[r] > sLo + margin && roots[r] < sHi - margin) levels[numLevels++] = roots[r];
+  }
+  levels[numLevels++] = sHi;
+  return numLevels;
+}
+
+// Newton's method on x(C) = x for the volume coordinates C = (w1, w2, s) of a point, where corner
+// k of the cross-section at s is A[k] + s T[k]. Returns the length of the last residual.
+float invertVolumePoint(vec3 A[3], vec3 T[3], vec3 x, inout vec3 C, int iterations) {
+  float residual = 1e30;
+  for (int it = 0; it < iterations; ++it) {
+    vec3 p0 = A[0] + C.z * T[0], p1 = A[1] + C.z * T[1], p2 = A[2] + C.z * T[2];
+    vec3 r = p0 + C.x * (p1 - p0) + C.y * (p2 - p0) - x;
+    residual = length(r);
+    vec3 tw = (1.0 - C.x - C.y) * T[0] + C.x * T[1] + C.y * T[2];
+    mat3 J = mat3(p1 - p0, p2 - p0, tw);
+    if (!(abs(determinant(J)) > 0.0)) break;
+    C -= inverse(J) * r;
+  }
+  return residual;
+}
+
+// Whether point x lies inside the piece [s0, s1] of the volume with corners A[k] + s T[k] (the
+// piece holds no focus, so the map C -> x is one-to-one there and a converged Newton solution in
+// range is the only one), by more than `margin` of its coordinates (a negative margin: within
+// -margin outside). Also returns the point's coordinates.
+bool pieceContains(vec3 A[3], vec3 T[3], float s0, float s1, vec3 x, float margin, out vec3 C) {
+  vec3 lo = min(min(A[0], A[1]), A[2]) + min(min(min(s0 * T[0], s1 * T[0]), min(s0 * T[1], s1 * T[1])), min(s0 * T[2], s1 * T[2]));
+  vec3 hi = max(max(A[0], A[1]), A[2]) + max(max(max(s0 * T[0], s1 * T[0]), max(s0 * T[1], s1 * T[1])), max(s0 * T[2], s1 * T[2]));
+  C = vec3(0.0);
+  float size = max(max(distance(A[0], A[1]), distance(A[1], A[2])), distance(A[0], A[2])) + (s1 - s0);
+  float pad = max(-margin, 0.0) * size;
+  if (any(lessThan(x, lo - pad)) || any(greaterThan(x, hi + pad))) return false;
+  // Guess: the point of the mean ray nearest to x, then x's barycentric coordinates in the
+  // cross-section there.
+  vec3 tm = (T[0] + T[1] + T[2]) / 3.0, am = (A[0] + A[1] + A[2]) / 3.0;
+  float s = clamp(dot(x - am, tm) / dot(tm, tm), s0, s1);
+  vec3 p0 = A[0] + s * T[0], e1 = A[1] + s * T[1] - p0, e2 = A[2] + s * T[2] - p0, q = x - p0;
+  float d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2), det = d11 * d22 - d12 * d12;
+  C = det > 0.0 ? vec3((d22 * dot(q, e1) - d12 * dot(q, e2)) / det, (d11 * dot(q, e2) - d12 * dot(q, e1)) / det, s)
+                : vec3(1.0 / 3.0, 1.0 / 3.0, s);
+  float residual = invertVolumePoint(A, T, x, C, 12);
+  float m = margin, ms = margin * (s1 - s0);
+  return residual <= 1e-4 * size && C.x > m && C.y > m && C.x + C.y < 1.0 - m && C.z > s0 + ms && C.z < s1 - ms;
+}
+
+// The three surface vertices of volume v (two triangles per grid cell).
+uvec3 volumeVertices(uint v) {
+  uint n = frame.counts.x;
+  uint cell = v / 2u, i = cell % (n - 1u), j = cell / (n - 1u);
+  uint a = j * n + i;
+  return (v % 2u) == 0u ? uvec3(a, a + 1u, a + n + 1u) : uvec3(a, a + n, a + n + 1u);
+}
+
+#endif

@@ -1,0 +1,281 @@
+#version 460
+// Shafts pass for render.decomposition = "volumes", fragment stage: the in-scattered sunlight of
+// one volume piece (hulls.comp) along this pixel's ray.
+//
+// The piece [s0, s1] of illumination volume v is read from the surface buffer by volume id. The
+// ray is intersected with the piece's exact boundary: the two caps (triangles, Moller-Trumbore)
+// and the three ruled side faces (bilinear patches between neighbouring refraction vectors, the
+// ray/patch test of Reshetov, "Cool Patches", Ray Tracing Gems 2019). Each hit carries its volume
+// coordinates C = (w1, w2, s) and whether the ray leaves there (outward normal); walking the hits
+// in order gives the inside segments (an eye inside the piece has a first hit that leaves; a hit
+// on an edge that two faces both report is seen once). Along each segment the light field is
+// integrated in sub-segments (render.shape_tolerance / focus_tolerance decide how many), with the
+// exact volume coordinates at every node (Newton on x(C) = point), in closed form (linear x
+// exponential) or by Gauss-Legendre. Flat water is exact: the map x(C) is affine there.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "depth.glsl"
+
+layout(constant_id = kSpecQuadrature) const uint kQuadrature = 0u;
+layout(constant_id = kSpecPhase) const uint kPhase = 1u;
+layout(constant_id = kSpecTrivial) const uint kShading = kShadingFull;
+#include "volume.glsl"
+
+layout(location = 0) flat in uint vVolume;
+layout(location = 1) flat in vec2 vSRange;
+layout(location = 2) flat in uint vFlags;
+layout(location = 0) out vec4 outColor;
+
+vec3 gA[3];  // surface vertices relative to the eye: corner k at s is gA[k] + s gT[k]
+vec3 gT[3];
+float gSLo, gSHi;
+vec3 gDir;        // the pixel's ray direction (forward . d = 1); points are lambda * gDir
+bool gAffine;     // all refraction vectors equal (flat water): x(C) is affine
+float gShapeStep; // s-length over which the piece's shape stays affine within shape_tolerance
+vec3 gDpoly;      // cross-section D(s) along the mean beam: gDpoly.x + gDpoly.y s + gDpoly.z s^2
+
+vec3 cornerAt(int k, float s) { return gA[k] + s * gT[k]; }
+
+
+bool plausible(vec3 C, float tol) {  // C lies in the piece (within tol of its size)
+  return C.x >= -tol && C.y >= -tol && C.x + C.y <= 1.0 + tol && C.z >= gSLo - tol * (gSHi - gSLo) &&
+         C.z <= gSHi + tol * (gSHi - gSLo);
+}
+
+// Volume coordinates at ray parameter lambda from a nearby guess (exact where x(C) is affine). Near
+// a caustic focus the map is nearly singular: a Newton step that leaves the piece is not taken.
+vec3 coordsOnRay(float lambda, vec3 guess) {
+  if (gAffine) return guess;
+  vec3 C = guess;
+  invertVolumePoint(gA, gT, lambda * gDir, C, 2);
+  return plausible(C, 1e-2) ? C : guess;
+}
+
+// ---- hits ----------------------------------------------------------------------------------------
+// Kept as they stream in (no arrays: llvmpipe turns dynamically indexed arrays into per-lane memory
+// traffic): the nearest hit where the ray enters, and the two nearest where it leaves.
+float gInL = 3.0e38, gOutL = 3.0e38, gOut2L = 3.0e38;
+vec3 gInC, gOutC, gOut2C;
+
+void addHit(float l, vec3 C, bool leaves) {
+  if (!leaves) {
+    if (l < gInL) {
+      gInL = l;
+      gInC = C;
+    }
+  } else if (l < gOutL) {
+    gOut2L = gOutL;
+    gOut2C = gOutC;
+    gOutL = l;
+    gOutC = C;
+  } else if (l < gOut2L) {
+    gOut2L = l;
+    gOut2C = C;
+  }
+}
+
+// The cap through p0, p1, p2 at s (`inner` is a point inside the piece).
+void capHit(vec3 p0, vec3 p1, vec3 p2, float s, vec3 inner) {
+  vec3 e1 = p1 - p0, e2 = p2 - p0;
+  vec3 pv = cross(gDir, e2);
+  float det = dot(e1, pv);
+  if (det == 0.0) return;
+  float inv = 1.0 / det;
+  vec3 tv = -p0;
+  float u = dot(tv, pv) * inv;
+  vec3 qv = cross(tv, e1);
+  float v = dot(gDir, qv) * inv;
+  if (u < -kEdgeTolerance || v < -kEdgeTolerance || u + v > 1.0 + kEdgeTolerance) return;
+  float l = dot(e2, qv) * inv;
+  if (!(l > -kEyeFaceTolerance)) return;
+  l = max(l, 0.0);
+  vec3 n = cross(e1, e2);
+  if (dot(n, inner - p0) > 0.0) n = -n;
+  addHit(l, vec3(u, v, s), dot(n, gDir) > 0.0);
+}
+
+// The side face through corners i and j (the third corner k): the bilinear patch P(u, v) whose
+// rulings (straight lines along the interpolated refraction vector) lie at fixed u; u = 0 at corner
+// i, v = 0 at s0. `ai`, `ti` etc. are the corners' surface points (eye-relative) and directions;
+// `face` 0, 1, 2 for the edges (0,1), (1,2), (2,0).
+void sideHits(vec3 ai, vec3 ti, vec3 aj, vec3 tj, vec3 ak, vec3 tk, uint face) {
+  vec3 p00 = ai + gSLo * ti, p10 = aj + gSLo * tj, p01 = ai + gSHi * ti, p11 = aj + gSHi * tj;
+  // u such that the ray and the ruling at u are coplanar: a u^2 + b u + c = 0 (ray origin 0)
+  float a = dot(cross(p10 - p00, p01 - p11), gDir);
+  float c = dot(cross(p00, gDir), p01 - p00);
+  float b = dot(cross(p10, gDir), p11 - p10) - (a + c);
+  float disc = b * b - 4.0 * a * c;
+  if (disc < 0.0) return;
+  float q = -0.5 * (b + (b >= 0.0 ? 1.0 : -1.0) * sqrt(disc));
+  if (q == 0.0) return;  // the ray lies in a planar face: it grazes the piece
+  for (int r = 0; r < 2; ++r) {
+    float u = r == 0 ? q / a : c / q;  // q / a is +-inf or NaN for a planar face: rejected below
+    if (!(u >= -kEdgeTolerance && u <= 1.0 + kEdgeTolerance)) continue;
+    vec3 uo = mix(p00, p10, u), ud = mix(p01, p11, u) - uo;
+    vec3 perp = cross(gDir, ud);
+    float p2 = dot(perp, perp);
+    if (!(p2 > 0.0)) continue;  // the ray runs along the ruling
+    float v = dot(uo, cross(gDir, perp)) / p2;
+    float l = dot(uo, cross(ud, perp)) / p2;
+    if (!(v >= -kEdgeTolerance && v <= 1.0 + kEdgeTolerance) || !(l > -kEyeFaceTolerance)) continue;
+    l = max(l, 0.0);
+    float s = mix(gSLo, gSHi, clamp(v, 0.0, 1.0));
+    vec3 n = cross(mix(p10 - p00, p11 - p01, v), ud);
+    if (dot(n, ak + s * tk - (uo + v * ud)) > 0.0) n = -n;
+    float uc = clamp(u, 0.0, 1.0);
+    vec3 C = face == 0u ? vec3(uc, 0.0, s) : face == 1u ? vec3(1.0 - uc, uc, s) : vec3(0.0, 1.0 - uc, s);
+    addHit(l, C, dot(n, gDir) > 0.0);
+  }
+}
+
+// ---- the light along a segment -----------------------------------------------------------------
+float crossSectionAt(float s) { return max(abs(gDpoly.x + s * (gDpoly.y + s * gDpoly.z)), 1e-30); }
+
+// Gauss-Legendre (render.quadrature gauss2 / gauss4) over one sub-segment, the volume
+// coordinates at each node found on the ray.
+vec3 gaussSubSegment(float l0, vec3 C0, float l1, vec3 C1) {
+  float nodes[4], weights[4];
+  int n = int(kQuadrature);
+  if (n == 2) {
+    nodes[0] = 0.21132486540518713; nodes[1] = 0.7886751345948129;
+    weights[0] = 0.5; weights[1] = 0.5;
+  } else {
+    nodes[0] = 0.06943184420297371; nodes[1] = 0.33000947820757187;
+    nodes[2] = 0.6699905217924281; nodes[3] = 0.9305681557970262;
+    weights[0] = 0.17392742256872692; weights[1] = 0.3260725774312731;
+    weights[2] = 0.3260725774312731; weights[3] = 0.17392742256872692;
+  }
+  vec3 radiance = vec3(0.0);
+  for (int k = 0; k < n; ++k) {
+    float l = mix(l0, l1, nodes[k]);
+    vec3 g, a;
+    lightAt(coordsOnRay(l, mix(C0, C1, nodes[k])), l, g, a);
+    for (int c = 0; c < 3; ++c) radiance[c] += g[c] > 0.0 ? weights[k] * exp(log(g[c]) - a[c]) : 0.0;
+  }
+  return (l1 - l0) * gRayScale * radiance;
+}
+
+// The segment [la, lb] (exact coordinates at both ends), in as many sub-segments as its light's
+// change needs: the piece's shape (render.shape_tolerance: the rays' spread), and the in-scatter's
+// change (render.focus_tolerance: toward a caustic focus it grows like 1 / D, and the cross-section
+// D along the mean beam tells how far). Where the in-scatter changes by a large factor the nodes
+// are graded so that it changes by the same factor over each sub-segment (1 / G taken as linear
+// along the ray), where uniform nodes would overshoot near the focus. In closed form each
+// sub-segment takes the light as linear times exponential between its exact end values.
+vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
+  vec3 ga, aa, gb, ab;
+  lightAt(Ca, la, ga, aa);
+  lightAt(Cb, lb, gb, ab);
+  float Ga = max(ga.g, 1e-30), Gb = max(gb.g, 1e-30);
+  float Da = min(crossSectionAt(Ca.z), 1e30), Db = min(crossSectionAt(Cb.z), 1e30);
+  float logChange = max(abs(log(Gb / Ga)), abs(log(Db / Da)));
+  float focusPieces = logChange / log(1.0 + frame.tuning.y);
+  float pieces = max(abs(Cb.z - Ca.z) / gShapeStep, focusPieces);
+  uint m = uint(clamp(ceil(pieces), 1.0, float(kMaxSubSegments)));
+  bool graded = focusPieces > 1.0 && abs(Gb - Ga) > 1e-6 * max(Ga, Gb);
+  float ratio = pow(Gb / Ga, 1.0 / float(m));
+  vec3 radiance = vec3(0.0);
+  float l0 = la;
+  vec3 C0 = Ca, g0 = ga, a0 = aa;
+  float Gk = Ga;
+  for (uint k = 1u; k <= m; ++k) {
+    Gk *= ratio;
+    float f = graded ? clamp((1.0 / Gk - 1.0 / Ga) / (1.0 / Gb - 1.0 / Ga), 0.0, 1.0) : float(k) / float(m);
+    float l1 = k == m ? lb : mix(la, lb, f);
+    vec3 C1 = k == m ? Cb : coordsOnRay(l1, mix(Ca, Cb, f));
+    if (kQuadrature == 0u) {
+      vec3 g1 = gb, a1 = ab;
+      if (k < m) lightAt(C1, l1, g1, a1);
+      radiance += (l1 - l0) * gRayScale * linearExpIntegral(g0, g1, a0, a1);
+      g0 = g1;
+      a0 = a1;
+    } else {
+      radiance += gaussSubSegment(l0, C0, l1, C1);
+    }
+    l0 = l1;
+    C0 = C1;
+  }
+  return radiance;
+}
+
+void main() {
+  if (kShading == kShadingTrivial) {
+    outColor = vec4(1e-6, 1e-6, 1e-6, 0.0);
+    return;
+  }
+  gDir = pixelRay(gl_FragCoord.xy);
+  gRayScale = length(gDir);
+  gView = gDir / gRayScale;
+  loadVolume(vVolume);
+  gSLo = vSRange.x;
+  gSHi = vSRange.y;
+  vec3 eye = frame.eye.xyz;
+  gA[0] = gS0 - eye;
+  gA[1] = gS0 + gE1 - eye;
+  gA[2] = gS0 + gE2 - eye;
+  gT[0] = gT0;
+  gT[1] = gT1;
+  gT[2] = gT2;
+  gAffine = gT0 == gT1 && gT1 == gT2;
+  float spread = max(max(distance(gT0, gT1), distance(gT1, gT2)), distance(gT0, gT2));
+  float edge = (length(gE1) + length(gE2) + distance(gE1, gE2)) / 3.0;
+  gShapeStep = spread > 0.0 ? frame.tuning.x * edge / spread : 1e30;
+  vec3 tb = normalize(gT0 + gT1 + gT2), d1 = gT1 - gT0, d2 = gT2 - gT0;
+  gDpoly = vec3(dot(cross(gE1, gE2), tb), dot(cross(gE1, d2) + cross(d1, gE2), tb), dot(cross(d1, d2), tb));
+
+  vec3 lo0 = cornerAt(0, gSLo), lo1 = cornerAt(1, gSLo), lo2 = cornerAt(2, gSLo);
+  vec3 hi0 = cornerAt(0, gSHi), hi1 = cornerAt(1, gSHi), hi2 = cornerAt(2, gSHi);
+  capHit(lo0, lo1, lo2, gSLo, (hi0 + hi1 + hi2) / 3.0);
+  capHit(hi0, hi1, hi2, gSHi, (lo0 + lo1 + lo2) / 3.0);
+  // One call site for the patch test (a loop bound the compiler cannot see: compile time).
+  for (uint f = 0u; f < 3u + frame.options.w; ++f) {
+    bool f0 = f == 0u, f1 = f == 1u;
+    sideHits(f0 ? gA[0] : f1 ? gA[1] : gA[2], f0 ? gT0 : f1 ? gT1 : gT2,
+             f0 ? gA[1] : f1 ? gA[2] : gA[0], f0 ? gT1 : f1 ? gT2 : gT0,
+             f0 ? gA[2] : f1 ? gA[0] : gA[1], f0 ? gT2 : f1 ? gT0 : gT1, f);
+  }
+
+  // The segment: from the eye when it is inside the piece (decided once per piece in hulls.comp:
+  // hits alone cannot tell a ray leaving from one grazing an edge from outside, whose two face hits
+  // come in either order), else from the nearest entry, to the nearest exit beyond it. Two faces
+  // reporting one hit on their shared edge give the same point twice; a ray grazing an edge from
+  // outside gets an exit before its entry and no segment. (Where a twisted piece lets a ray leave
+  // and re-enter, the second part is not counted.)
+  float lIn = 0.0;
+  vec3 cIn = vec3(0.0);
+  bool eyeInside = (vFlags & kFlagEyeEntry) != 0u;
+  if ((vFlags & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
+    float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
+    eyeInside = pieceContains(gA, gT, gSLo, gSHi, (kEyeProbe * size / gRayScale) * gDir, 0.0, cIn);
+  }
+  if (eyeInside) {
+    pieceContains(gA, gT, gSLo, gSHi, vec3(0.0), -kEyeNearMargin, cIn);
+    cIn = clamp(cIn, vec3(0.0, 0.0, gSLo), vec3(1.0, 1.0, gSHi));
+  } else {
+    lIn = gInL;
+    cIn = gInC;
+  }
+  float lOut = gOutL;
+  vec3 cOut = gOutC;
+  if (!(lOut > lIn)) {
+    lOut = gOut2L;
+    cOut = gOut2C;
+  }
+  // The ray ends at the max render distance or at the host's geometry (lambda is the view depth).
+  float lend = min(frame.up.w / gRayScale, hostViewDepth(gl_FragCoord.xy));
+  bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
+  vec3 radiance = vec3(0.0);
+  if (crossed && kShading == kShadingFull) {
+    if (lOut > lend) {
+      cOut = coordsOnRay(lend, mix(cIn, cOut, (lend - lIn) / (lOut - lIn)));
+      lOut = lend;
+    }
+    radiance = integrateSegment(lIn, cIn, lOut, cOut);
+  }
+  if (kShading == kShadingCount) {
+    outColor = vec4(crossed ? 1.0 : 0.0, 1.0, 0.0, 0.0);
+    return;
+  }
+  if (!crossed) discard;
+  outColor = vec4(radiance, 0.0);
+}
