@@ -284,6 +284,15 @@ void Renderer::Impl::planBatches(const Slot& slot) {
 void Renderer::Impl::applyScene(const Scene& s) {
   validateScene(s);
   if (s.render.method == Method::Conventional) passes::ConventionalPass::checkScene(s);  // before any change
+  // The tetrahedra are clipped at the near plane (kNearPlane): a ray loses up to that much of its
+  // length, so they draw right only where rays are much longer (docs/accuracy.md, "Tessellation").
+  constexpr double kTetMinDistance = 1000.0 * gpu::kNearPlane;
+  if (s.render.method == Method::Proposed && s.render.decomposition == Decomposition::Tetrahedra &&
+      s.render.maxDistance < kTetMinDistance)
+    throw gpu::VulkanError("render.max_distance " + std::to_string(s.render.maxDistance) +
+                               " m: render.decomposition \"tetrahedra\" clips rays at " + std::to_string(gpu::kNearPlane) +
+                               " m and needs max_distance >= " + std::to_string(kTetMinDistance) + " m; use \"volumes\"",
+                           VK_ERROR_FEATURE_NOT_PRESENT);
   const uint32_t n = s.surface.resolution;
   if (n != gridN) {
     retire(std::move(surface));

@@ -65,4 +65,22 @@ ImageMetrics compareImages(const ImageRgb& a, const ImageRgb& b, double threshol
   return m;
 }
 
+double blockRelativeRmse(const ImageRgb& a, const ImageRgb& b, uint32_t n) {
+  double num = 0, den = 0;
+  for (uint32_t by = 0; by + n <= b.height; by += n)
+    for (uint32_t bx = 0; bx + n <= b.width; bx += n)
+      for (int c = 0; c < 3; ++c) {
+        double sa = 0, sb = 0;
+        for (uint32_t y = by; y < by + n; ++y)
+          for (uint32_t x = bx; x < bx + n; ++x) {
+            const size_t i = (size_t(y) * b.width + x) * 3 + c;
+            sa += std::isfinite(a.rgb[i]) ? a.rgb[i] : 0.0;
+            sb += b.rgb[i];
+          }
+        num += (sa - sb) * (sa - sb);
+        den += sb * sb;
+      }
+  return den > 0 ? std::sqrt(num / den) : 0.0;
+}
+
 }  // namespace lightshafts::tools

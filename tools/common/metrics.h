@@ -27,4 +27,9 @@ struct ImageMetrics {
 // B exceeds threshold x max luminance of B.
 ImageMetrics compareImages(const ImageRgb& a, const ImageRgb& b, double threshold);
 
+// Relative RMSE of the n x n-pixel block means of A against B's, over all channels and every whole
+// block: sqrt(sum (mean_A - mean_B)^2 / sum mean_B^2). What the eye sees of noise-free structure at
+// a coarser scale (an error that alternates pixel by pixel cancels in it).
+double blockRelativeRmse(const ImageRgb& a, const ImageRgb& b, uint32_t n);
+
 }  // namespace lightshafts::tools

@@ -44,6 +44,9 @@ std::string formatStats(const char* method, const std::string& device, const Fra
 // The proposed and the conventional method: both through the public Renderer API (the renderer
 // picks the method from scene.render.method).
 RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto msSince = [](Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); };
   ContextOptions co;
   co.validation = opt.validation;
   co.device = opt.device;
@@ -55,12 +58,16 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   Status s = renderer.value()->setScene(scene);
   if (!s) throw std::runtime_error(s.error().message);
   if (opt.countCrossings) renderer.value()->setCrossingCount(true);
+  const double startupMs = msSince(t0);
+  const auto t1 = Clock::now();
   HeadlessContext::Frame f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+  int frames = f.attempts;  // > 1 only if the first frame overflowed its planned capacity
   // Per-frame time as the paper counts it: CPU preparation (conventional) + GPU frame; the
   // median over frames 2..N (the first pays for shader JIT and buffer growth).
   std::vector<double> frameMs, cpuMs, gpuMs;
   for (uint32_t i = 1; i < opt.repeat; ++i) {
     f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+    frames += f.attempts;
     frameMs.push_back(f.stats.cpuPrepareMs + f.stats.gpu.frame);
     cpuMs.push_back(f.stats.cpuPrepareMs);
     gpuMs.push_back(f.stats.gpu.frame);
@@ -69,6 +76,9 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
     throw std::runtime_error(std::to_string(ctx->validationErrors()) + " Vulkan validation messages; last: " +
                              ctx->lastValidationMessage());
   RenderResult r;
+  r.framesMs = msSince(t1);
+  r.startupMs = startupMs;
+  r.frames = frames;
   r.image = std::move(f.image);
   r.stats = f.stats;
   r.wallMs = f.wallMs;

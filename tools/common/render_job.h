@@ -14,6 +14,10 @@ struct RenderResult {
   ImageRgb image;
   FrameStats stats;        // GPU methods
   double wallMs = 0;
+  // Wall time of the whole job [ms]: start-up (instance, device, renderer, setScene: pipelines and
+  // shader compilation) and the frames rendered (count and total); writing is the caller's.
+  double startupMs = 0, framesMs = 0;
+  int frames = 0;
   std::string summary;     // one human-readable line: method, device, per-pass times, counters
 };
 

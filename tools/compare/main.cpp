@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   std::string pathA, pathB, heatmap;
   double threshold = 0.01, heatLo = 1e-4, heatHi = 0.1;
   bool json = false;
+  uint32_t block = 0;
   app.add_option("A", pathA, "Image to measure")->required();
   app.add_option("B", pathB, "Reference image")->required();
   app.add_option("--threshold", threshold, "Mask: fraction of B's max luminance a pixel must exceed (default 0.01)")
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
                  "non-finite magenta");
   app.add_option("--heatmap-min", heatLo, "Relative error shown black (default 1e-4)")->check(CLI::PositiveNumber);
   app.add_option("--heatmap-max", heatHi, "Relative error shown white (default 0.1)")->check(CLI::PositiveNumber);
+  app.add_option("--block", block, "Also report the relative RMSE of N x N-pixel block means (blockRelativeRmse)")
+      ->check(CLI::Range(1u, 4096u));
   app.add_flag("--json", json, "Print the metrics as one JSON object (psnrDb null when the images are identical)");
   try {
     app.parse(argc, argv);
@@ -133,6 +136,9 @@ int main(int argc, char** argv) {
     j["p99RelativeError"] = m.p99Relative;
     j["maxRelativeError"] = m.maxRelative;
     j["maxErrorPixel"] = {m.maxX, m.maxY};
+    j["meanA"] = m.meanA;
+    j["meanB"] = m.meanB;
+    if (block) j["blockRelativeRmse"] = tools::blockRelativeRmse(a, b, block), j["block"] = block;
     if (std::isfinite(m.psnr)) j["psnrDb"] = m.psnr; else j["psnrDb"] = nullptr;
     if (!heatmap.empty()) j["heatmap"] = heatmap;
     std::printf("%s\n", j.dump(2).c_str());
@@ -141,6 +147,8 @@ int main(int argc, char** argv) {
                 m.maxLuminanceB);
     if (m.nonFinite) std::printf("non-finite      %zu pixels (left out)\n", m.nonFinite);
     std::printf("relative RMSE   %.6e\n", m.relativeRmse);
+    if (block) std::printf("%ux%u blocks     %.6e (relative RMSE of block means)\n", block, block, tools::blockRelativeRmse(a, b, block));
+    std::printf("image means     %.6e / %.6e = %.6f\n", m.meanA, m.meanB, m.meanB > 0 ? m.meanA / m.meanB : 0.0);
     std::printf("mean rel error  %.6e\n", m.meanRelative);
     std::printf("p99 rel error   %.6e\n", m.p99Relative);
     std::printf("max rel error   %.6e at (%u, %u)\n", m.maxRelative, m.maxX, m.maxY);

@@ -7,6 +7,7 @@
 // Nothing is written unless the render succeeded (outputs are written atomically).
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -54,13 +55,22 @@ int main(int argc, char** argv) {
   if (!tools::checkOutputPath(exrPath, ".exr", "--out") || !tools::checkOutputPath(pngPath, ".png", "--png")) return 2;
 
   try {
+    const auto t0 = std::chrono::steady_clock::now();
     tools::RenderResult result = tools::renderScene(*scene, opt);
+    const auto t1 = std::chrono::steady_clock::now();
     if (!exrPath.empty()) tools::writeExr(exrPath, result.image, sceneToJson(*scene));
     if (!pngPath.empty()) tools::writePng(pngPath, result.image, exposure);
+    const auto t2 = std::chrono::steady_clock::now();
     if (!opt.quiet) {
       std::fprintf(stderr, "%s\n", result.summary.c_str());
       if (!exrPath.empty()) std::fprintf(stderr, "wrote %s\n", exrPath.c_str());
       if (!pngPath.empty()) std::fprintf(stderr, "wrote %s\n", pngPath.c_str());
+      const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+      if (result.frames > 0)
+        std::fprintf(stderr, "wall %.0f ms: start-up %.0f ms (instance, device, pipelines, shaders), %d frame%s %.0f ms, writing %.0f ms\n",
+                     ms(t0, t2), result.startupMs, result.frames, result.frames == 1 ? "" : "s", result.framesMs, ms(t1, t2));
+      else
+        std::fprintf(stderr, "wall %.0f ms: render %.0f ms, writing %.0f ms\n", ms(t0, t2), ms(t0, t1), ms(t1, t2));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lightshafts-render: %s\n", e.what());
