@@ -158,9 +158,10 @@ TEST_F(GpuTest, FacetsFacingAwayFromTheSun) {
   const ErrorStats st = compareImages(f.image, ref, 0.01);
   std::printf("[ extremes ] facets away (%u of %u vertices): %s\n", away, model.vertexCount(), st.describe().c_str());
   EXPECT_GT(st.meanB, 0.0);
-  // Measured: mean +13%, rel. RMSE 48%: the grazing refraction vectors of the unlit vertices
-  // make these volumes fan out fast, which the pieces' affine maps follow only roughly
-  // (docs/accuracy.md "Extremes"); the bounds keep that margin.
+  // Measured with the tetrahedra: mean +13%, rel. RMSE 48% (the grazing refraction vectors of the
+  // unlit vertices make these volumes fan out fast, which the pieces' affine maps follow only
+  // roughly); with the volumes (the default): mean -0.1%, rel. RMSE 60%, the error now in single
+  // pixels near folds (docs/accuracy.md "Extremes"); the bounds keep that margin.
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.20) << st.describe();
   EXPECT_LE(st.relRmse, 0.65) << st.describe();
 }
