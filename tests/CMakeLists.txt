@@ -51,6 +51,7 @@ if(gpu_sources)
   add_executable(lightshafts_gpu_tests ${gpu_sources})
   target_link_libraries(lightshafts_gpu_tests PRIVATE lightshafts_test_support GTest::gtest_main
     nlohmann_json::nlohmann_json lightshafts_warnings)
+  target_include_directories(lightshafts_gpu_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)  # gpu::resultName
   lightshafts_discover_tests(lightshafts_gpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
@@ -74,6 +75,15 @@ endif()
 
 # The installed package: cmake --install into a fresh prefix, build tests/install/consumer against
 # it with find_package(lightshafts CONFIG REQUIRED) and run it.
+# A shot on a real scheduler: a single-node Slurm started by the test (skipped, saying why, where it
+# cannot start; docs/farm.md).
+if(LIGHTSHAFTS_BUILD_TOOLS)
+  add_test(NAME farm.slurm_array_shot_equals_sequential
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm_array_test.sh $<TARGET_FILE_DIR:lightshafts-render> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(farm.slurm_array_shot_equals_sequential PROPERTIES ENVIRONMENT "${test_env_list}" TIMEOUT 400
+    SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
+endif()
+
 set(install_test_flags "")
 if(LIGHTSHAFTS_SANITIZE)
   set(install_test_flags "-fsanitize=address,undefined")

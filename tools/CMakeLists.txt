@@ -7,6 +7,7 @@ add_library(lightshafts_tool_common STATIC ${tool_common_sources})
 target_include_directories(lightshafts_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lightshafts_tool_common PUBLIC lightshafts::engine OpenImageIO::OpenImageIO
   CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE lightshafts_warnings)
+target_compile_definitions(lightshafts_tool_common PUBLIC LIGHTSHAFTS_VERSION="${PROJECT_VERSION}")
 
 function(lightshafts_tool name dir)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)

@@ -96,9 +96,19 @@ struct Renderer::Impl {
   uint32_t capacity = 0;         // triangles per batch (the vertex buffer's size)
   uint32_t batches = 1;          // batches recorded per frame
   VkDeviceSize maxBatchBytes = 0;  // the vertex buffer's limit (budget, maxStorageBufferRange)
+  VkDeviceSize maxStorageRange = 0;  // maxStorageBufferRange: the largest buffer one binding sees
+  VkDeviceSize deviceLocalHeap = 0;  // the largest device-local memory heap
+  void checkSceneFits(uint32_t n) const;
   Decomposition decomposition = Decomposition::Volumes;  // of the current decomposePass and capacity
   uint32_t plannedTriangles = 0;  // the first frame's guess after setScene (planBatches)
   uint64_t sceneVersion = 0;      // setScene count: a slot's counters are of this scene or not
+  // Set once a call reported VK_ERROR_DEVICE_LOST (a query read, or record()'s liveness probe):
+  // every later record() and readStats() report it; only destruction is left to do.
+  std::string deviceLost;
+  void noteDeviceLost(const std::string& where) {
+    if (deviceLost.empty()) deviceLost = "the device was lost (" + where + " returned VK_ERROR_DEVICE_LOST); destroy the renderer and the device";
+  }
+  void probeDevice(const Slot& slot);
 
   std::vector<std::pair<uint64_t, std::shared_ptr<void>>> retired;  // (frame of retirement, object)
   uint64_t frameCounter = 0;
@@ -153,13 +163,17 @@ void Renderer::Impl::init() {
   if (info.queueFamilyIndex >= qfCount)
     throw gpu::VulkanError("queueFamilyIndex " + std::to_string(info.queueFamilyIndex) + " does not exist", VK_ERROR_INITIALIZATION_FAILED);
   caps.queueFlags = qf[info.queueFamilyIndex].queueFlags;
+  caps.maxPerStageStorageBuffers = props.limits.maxPerStageDescriptorStorageBuffers;
   if (const gpu::Missing m = gpu::missingRequirement(caps)) throw gpu::VulkanError("device " + deviceName + " " + m.what, m.result);
   timestamps = qf[info.queueFamilyIndex].timestampValidBits > 0 && props.limits.timestampPeriod > 0;
 
   // One binding set shared by the passes (interface.h bindings).
   constexpr VkShaderStageFlags kAll = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   VkDescriptorSetLayoutBinding b[6]{};
-  b[0] = {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kAll, nullptr};
+  // The frame parameters are a read-only storage buffer, not a uniform buffer: lavapipe specialises
+  // big shaders on uniform-buffer values that reach a branch or a loop bound (an LLVM compile of
+  // 10-30 s for every new camera); storage-buffer loads it leaves alone (docs/architecture.md).
+  b[0] = {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, kAll, nullptr};
   b[1] = {gpu::kBindingSurface, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, kAll, nullptr};
   b[2] = {gpu::kBindingCounts, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   b[3] = {gpu::kBindingVertices, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr};
@@ -182,12 +196,11 @@ void Renderer::Impl::init() {
   pipelineLayout = gpu::OwnedPipelineLayout(dev, pl);
 
   const uint32_t n = info.framesInFlight;
-  VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n},
-                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 * n},
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * n},
                                    {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, n}};
   VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   pci.maxSets = n;
-  pci.poolSizeCount = 3;
+  pci.poolSizeCount = 2;
   pci.pPoolSizes = sizes;
   VkDescriptorPool p;
   gpu::check(fn.vkCreateDescriptorPool(info.device, &pci, info.allocator, &p), "vkCreateDescriptorPool");
@@ -195,7 +208,7 @@ void Renderer::Impl::init() {
 
   slots.resize(n);
   for (Slot& s : slots) {
-    s.uniforms = gpu::Buffer(dev, sizeof(gpu::FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, gpu::MemoryKind::HostVisible,
+    s.uniforms = gpu::Buffer(dev, sizeof(gpu::FrameUniforms), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryKind::HostVisible,
                              "frame uniforms");
     s.counters = gpu::Buffer(dev, sizeof(gpu::CountersGpu),
                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
@@ -240,6 +253,11 @@ void Renderer::Impl::init() {
   passCtx = {&dev, info.pipelineCache, pl};
   const VkDeviceSize budget = info.vertexBufferBytes ? info.vertexBufferBytes : kVertexBudgetBytes;
   maxBatchBytes = std::min<VkDeviceSize>(budget, props.limits.maxStorageBufferRange);
+  maxStorageRange = props.limits.maxStorageBufferRange;
+  VkPhysicalDeviceMemoryProperties mp;
+  fn.vkGetPhysicalDeviceMemoryProperties(info.physicalDevice, &mp);
+  for (uint32_t h = 0; h < mp.memoryHeapCount; ++h)
+    if (mp.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) deviceLocalHeap = std::max(deviceLocalHeap, mp.memoryHeaps[h].size);
   // Pipelines are built by the first setScene(): create() stays cheap for hosts that build
   // renderers up front.
 }
@@ -281,8 +299,30 @@ void Renderer::Impl::planBatches(const Slot& slot) {
   batches = std::clamp<uint32_t>((plan + capacity - 1) / capacity, 1, gpu::kMaxBatches);
 }
 
+// The grid's buffers are bound whole (one storage binding each), so a grid whose surface buffer
+// exceeds maxStorageBufferRange cannot be drawn on this device; refused before anything changes,
+// with what it would need and the largest grid that fits (docs/reliability.md). Frames that need
+// more triangles than the vertex buffer holds are drawn in batches instead.
+void Renderer::Impl::checkSceneFits(uint32_t n) const {
+  const VkDeviceSize surfaceBytes = VkDeviceSize(n) * n * sizeof(gpu::SurfaceVertexGpu);
+  const VkDeviceSize countBytes = (2 * VkDeviceSize(n - 1) * (n - 1) + 1) * sizeof(uint32_t);
+  const auto mib = [](VkDeviceSize b) { return std::to_string((b + (1u << 20) - 1) >> 20) + " MiB"; };
+  const uint32_t largest = uint32_t(std::sqrt(double(maxStorageRange / sizeof(gpu::SurfaceVertexGpu))));
+  if (surfaceBytes > maxStorageRange || countBytes > maxStorageRange)
+    throw gpu::VulkanError("surface.resolution " + std::to_string(n) + ": the surface buffer would need " + mib(surfaceBytes) +
+                               ", more than this device's maxStorageBufferRange of " + mib(maxStorageRange) +
+                               "; the largest grid " + deviceName + " can draw is " + std::to_string(largest) + " vertices per side",
+                           VK_ERROR_OUT_OF_DEVICE_MEMORY);
+  const VkDeviceSize need = surfaceBytes + countBytes + std::min<VkDeviceSize>(maxBatchBytes, 64ull << 20);
+  if (deviceLocalHeap && need > deviceLocalHeap)
+    throw gpu::VulkanError("surface.resolution " + std::to_string(n) + ": the frame would need " + mib(need) +
+                               " of device memory, more than the " + mib(deviceLocalHeap) + " heap of " + deviceName,
+                           VK_ERROR_OUT_OF_DEVICE_MEMORY);
+}
+
 void Renderer::Impl::applyScene(const Scene& s) {
   validateScene(s);
+  checkSceneFits(s.surface.resolution);
   if (s.render.method == Method::Conventional) passes::ConventionalPass::checkScene(s);  // before any change
   // The tetrahedra are clipped at the near plane (kNearPlane): a ray loses up to that much of its
   // length, so they draw right only where rays are much longer (docs/accuracy.md, "Tessellation").
@@ -412,7 +452,7 @@ void Renderer::Impl::bindSlot(Slot& slot) {
     w[i].dstSet = slot.set;
     w[i].dstBinding = i;
     w[i].descriptorCount = 1;
-    w[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     w[i].pBufferInfo = &bi[i];
   }
   w[5] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -441,11 +481,36 @@ void Renderer::Impl::bindDepth(Slot& slot, VkImageView view, VkImageLayout layou
   slot.boundDepthLayout = layout;
 }
 
+// A lost device shows in the slot's last queries (the slot is idle by contract, so the read does not
+// wait): record() says so instead of recording into a device that will never run it.
+void Renderer::Impl::probeDevice(const Slot& slot) {
+  if (!deviceLost.empty()) throw gpu::VulkanError(deviceLost, VK_ERROR_DEVICE_LOST);
+  if (!slot.recorded) return;
+  VkResult r = VK_SUCCESS;
+  if (slot.statisticsRecorded) {
+    uint64_t q[4] = {};
+    r = fn.vkGetQueryPoolResults(info.device, slot.statistics.get(), 0, 1, sizeof(q), q, sizeof(q),
+                                 VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WITH_AVAILABILITY_BIT);
+  } else if (timestamps) {
+    std::array<double, gpu::GpuTimer::kScopeCount> ms{};
+    try {
+      timer.read(uint32_t(&slot - slots.data()), ms);
+    } catch (const gpu::VulkanError& e) {
+      r = e.result;
+    }
+  }
+  if (r == VK_ERROR_DEVICE_LOST) {
+    noteDeviceLost("vkGetQueryPoolResults");
+    throw gpu::VulkanError(deviceLost, VK_ERROR_DEVICE_LOST);
+  }
+}
+
 void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) {
   if (!hasScene) throw gpu::VulkanError("record() called before setScene()", VK_ERROR_INITIALIZATION_FAILED);
   if (frame.slot >= slots.size())
     throw gpu::VulkanError("frame slot " + std::to_string(frame.slot) + " is not below framesInFlight " + std::to_string(slots.size()),
                            VK_ERROR_INITIALIZATION_FAILED);
+  probeDevice(slots[frame.slot]);
   const FrameTarget& target = frame.color;
   if (!target.image || !target.view || target.width == 0 || target.height == 0)
     throw gpu::VulkanError("frame target has no image, view or extent", VK_ERROR_INITIALIZATION_FAILED);
@@ -727,6 +792,7 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   if (slotIndex >= impl_->slots.size()) return Error{"frame slot out of range", VK_ERROR_INITIALIZATION_FAILED};
   Impl::Slot& slot = impl_->slots[slotIndex];
   FrameStats st;
+  if (!impl_->deviceLost.empty()) return Error{impl_->deviceLost, VK_ERROR_DEVICE_LOST};
   if (!slot.recorded) return st;
   st.valid = true;
   gpu::CountersGpu c;
@@ -752,6 +818,10 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
     uint64_t q[4] = {};  // vertex, clipping primitives, fragment (bit order), availability
     const VkResult r = impl_->fn.vkGetQueryPoolResults(impl_->info.device, slot.statistics.get(), 0, 1, sizeof(q), q, sizeof(q),
                                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WITH_AVAILABILITY_BIT);
+    if (r == VK_ERROR_DEVICE_LOST) {
+      impl_->noteDeviceLost("vkGetQueryPoolResults");
+      return Error{impl_->deviceLost, VK_ERROR_DEVICE_LOST};
+    }
     if (r == VK_SUCCESS && q[3]) {
       st.pipelineStatisticsValid = true;
       st.verticesShaded = q[0];
@@ -770,6 +840,10 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
         st.gpu.frame = ms[gpu::GpuTimer::Frame];
       }
     } catch (const gpu::VulkanError& e) {
+      if (e.result == VK_ERROR_DEVICE_LOST) {
+        impl_->noteDeviceLost("vkGetQueryPoolResults");
+        return Error{impl_->deviceLost, VK_ERROR_DEVICE_LOST};
+      }
       return Error{e.what(), e.result};
     }
   }

@@ -4,7 +4,10 @@
 
 #include "interface.h"
 
-layout(std140, set = 0, binding = kBindingFrame) uniform FrameBlock { FrameUniforms frame; };
+// A read-only storage buffer, not a uniform block: lavapipe compiles a new variant of a big shader
+// for every new value of a uniform that reaches a branch (10-30 s of LLVM per new camera); it never
+// does so for storage buffers. FrameUniforms has only 16-byte members, so std430 = std140.
+layout(std430, set = 0, binding = kBindingFrame) readonly buffer FrameBlock { FrameUniforms frame; };
 
 const float kPi = 3.14159265358979;
 

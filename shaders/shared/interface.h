@@ -67,7 +67,7 @@ LS_CONST uint kDecomposeGroupSize = LS_DECOMPOSE_GROUP_SIZE;
 LS_CONST uint kScanGroupSize = LS_SCAN_GROUP_SIZE;
 
 // ---- bindings (set 0) -----------------------------------------------------------------------------
-LS_CONST uint kBindingFrame = 0;     // uniform FrameUniforms
+LS_CONST uint kBindingFrame = 0;     // FrameUniforms (a read-only storage buffer; common.glsl says why)
 LS_CONST uint kBindingSurface = 1;   // SurfaceVertexGpu[N*N]
 LS_CONST uint kBindingCounts = 2;    // uint[volumes + 1]: per-volume triangle counts, then offsets
 LS_CONST uint kBindingVertices = 3;  // ShaftVertexGpu[capacity * 3]

@@ -17,6 +17,7 @@ DeviceCapabilities complete() {
   c.colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
   c.colorFormatFeatures = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT;
   c.queueFlags = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT | VK_QUEUE_TRANSFER_BIT;
+  c.maxPerStageStorageBuffers = 4096;
   return c;
 }
 
@@ -58,6 +59,15 @@ TEST(DeviceRequirements, EachMissingFeatureIsNamed) {
   m = missingRequirement(c);
   EXPECT_NE(m.what.find("graphics+compute"), std::string::npos) << m.what;
   EXPECT_EQ(m.result, VK_ERROR_INITIALIZATION_FAILED);
+
+  // The frame parameters are a storage buffer too: 5 per stage, one more than Vulkan's minimum.
+  c = complete();
+  c.maxPerStageStorageBuffers = 4;
+  m = missingRequirement(c);
+  EXPECT_EQ(m.what, "allows 4 storage buffers per shader stage; lightshafts needs 5 (maxPerStageDescriptorStorageBuffers)");
+  EXPECT_EQ(m.result, VK_ERROR_FEATURE_NOT_PRESENT);
+  c.maxPerStageStorageBuffers = 5;
+  EXPECT_FALSE(missingRequirement(c));
 }
 
 // The API version is checked first: a 1.2 device reports no 1.3 features at all, and the message

@@ -63,6 +63,13 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
   EXPECT_EQ(a.camera.fovYDeg, b.camera.fovYDeg);
   EXPECT_EQ(a.camera.width, b.camera.width);
   EXPECT_EQ(a.camera.height, b.camera.height);
+  ASSERT_EQ(a.camera.keyframes.size(), b.camera.keyframes.size());
+  for (size_t i = 0; i < a.camera.keyframes.size(); ++i) {
+    EXPECT_EQ(a.camera.keyframes[i].time, b.camera.keyframes[i].time) << i;
+    EXPECT_EQ(a.camera.keyframes[i].position, b.camera.keyframes[i].position) << i;
+    EXPECT_EQ(a.camera.keyframes[i].lookAt, b.camera.keyframes[i].lookAt) << i;
+    EXPECT_EQ(a.camera.keyframes[i].fovYDeg, b.camera.keyframes[i].fovYDeg) << i;
+  }
   EXPECT_EQ(a.sun.zenithDeg, b.sun.zenithDeg);
   EXPECT_EQ(a.sun.azimuthDeg, b.sun.azimuthDeg);
   EXPECT_EQ(a.sun.irradiance, b.sun.irradiance);
@@ -279,6 +286,9 @@ const std::map<std::string, BadCase>& badCases() {
       {"huge_width.json", {"camera.width: 1000000 x 480 pixels would need ", "of memory; the limit is 16384 per side and 67108864 pixels"}},
       {"too_many_pixels.json", {"camera: 16384 x 16384 pixels", "memory"}},
       {"deep_nesting.json", {"camera.position[0]", "nested deeper"}},
+      {"keyframes_not_increasing.json", {"camera.keyframes[1].time: keyframe times must increase strictly", ""}},
+      {"keyframe_missing_look_at.json", {"camera.keyframes[0].look_at: missing", ""}},
+      {"keyframes_not_array.json", {"camera.keyframes: expected an array of keyframes", ""}},
   };
   return kCases;
 }
@@ -673,6 +683,15 @@ Scene randomScene(std::mt19937& rng) {
   s.camera.fovYDeg = uni(1, 179);
   s.camera.width = 1 + pick(4000);
   s.camera.height = 1 + pick(4000);
+  double t = 0.0;
+  s.camera.keyframes.resize(static_cast<size_t>(pick(3) == 0 ? pick(6) : 0));
+  for (CameraKeyframe& k : s.camera.keyframes) {
+    t += uni(1e-3, 10);
+    k.time = t;
+    k.position = {uni(-50, 50), uni(-50, 50), uni(-30, -0.1)};
+    k.lookAt = {k.position[0] + uni(1, 10), k.position[1] + uni(-5, 5), k.position[2] + uni(-3, 3)};
+    k.fovYDeg = uni(1, 179);
+  }
   s.sun.zenithDeg = uni(0, 90);
   s.sun.azimuthDeg = uni(-720, 720);
   s.sun.irradiance = rgb(2000);

@@ -1,6 +1,11 @@
 #include "common/cli.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 namespace lightshafts::tools {
@@ -88,16 +93,28 @@ bool checkOutputPath(const std::string& path, const char* extension, const char*
   if (path.empty()) return true;
   namespace fs = std::filesystem;
   const fs::path p(path);
+  const char* tool = program_invocation_short_name;
   if (p.extension() != extension) {
-    std::fprintf(stderr, "%s: output \"%s\" must end in %s\n", flag, path.c_str(), extension);
+    std::fprintf(stderr, "%s: %s: output \"%s\" must end in %s\n", tool, flag, path.c_str(), extension);
     return false;
   }
   const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    std::fprintf(stderr, "%s: directory \"%s\" does not exist\n", flag, dir.string().c_str());
+    std::fprintf(stderr, "%s: %s: directory \"%s\" %s\n", tool, flag, dir.string().c_str(),
+                 fs::exists(dir, ec) ? "is not a directory" : "does not exist");
     return false;
   }
+  // Writable: permissions (access) and, since root passes every permission check, a probe file
+  // created and removed at once (a read-only or pseudo file system refuses it).
+  const fs::path probe = dir / (".lightshafts-probe." + std::to_string(::getpid()));
+  const int fd = ::access(dir.c_str(), W_OK | X_OK) == 0 ? ::open(probe.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0600) : -1;
+  if (fd < 0) {
+    std::fprintf(stderr, "%s: %s: directory \"%s\" is not writable (%s)\n", tool, flag, dir.string().c_str(), std::strerror(errno));
+    return false;
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
   return true;
 }
 

@@ -6,8 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -15,17 +17,51 @@ namespace lightshafts::tools {
 
 namespace {
 
+// The temporary file being written, for the signal handler (async-signal-safe: a fixed buffer,
+// unlink, re-raise). Empty when no write is in progress.
+char g_tmpPath[4096] = {0};
+volatile std::sig_atomic_t g_tmpActive = 0;
+
+extern "C" void onFatalSignal(int sig) {
+  if (g_tmpActive) ::unlink(g_tmpPath);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
 // Writes to "<dir>/.<name>.tmp<pid>.<ext>" and renames over the target on success.
 template <class WriteFn>
 void atomicWrite(const std::string& path, WriteFn&& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
-  fs::path tmp = target.parent_path() /
-                 ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + target.extension().string());
+  std::string name = ".";
+  name.append(target.stem().string()).append(".tmp").append(std::to_string(::getpid())).append(target.extension().string());
+  const fs::path tmp = target.parent_path() / name;
+  const std::string tmpName = tmp.string();
+  const bool tracked = tmpName.size() < sizeof g_tmpPath;
+  if (tracked) {
+    std::memcpy(g_tmpPath, tmpName.c_str(), tmpName.size() + 1);
+    g_tmpActive = 1;
+  }
   try {
-    write(tmp.string());
+    write(tmpName);
     fs::rename(tmp, target);
+    g_tmpActive = 0;
+  } catch (const std::exception& e) {
+    g_tmpActive = 0;
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    // Image libraries rarely say why a write failed: name a full file system when that is the cause
+    // (free space measured after the partial file is gone).
+    const fs::space_info sp = fs::space(target.parent_path().empty() ? fs::path(".") : target.parent_path(), ec);
+    if (!ec && sp.available < (1u << 20)) {
+      char why[128];
+      std::snprintf(why, sizeof why, " (no space left: %llu KiB free of %llu KiB on that file system)",
+                    (unsigned long long)(sp.available >> 10), (unsigned long long)(sp.capacity >> 10));
+      throw std::runtime_error(e.what() + std::string(why));
+    }
+    throw;
   } catch (...) {
+    g_tmpActive = 0;
     std::error_code ec;
     fs::remove(tmp, ec);
     throw;
@@ -34,13 +70,21 @@ void atomicWrite(const std::string& path, WriteFn&& write) {
 
 }  // namespace
 
-void writeExr(const std::string& path, const ImageRgb& image, const std::string& sceneJson) {
+void removeTemporaryOutputOnSignal() {
+  std::signal(SIGINT, onFatalSignal);
+  std::signal(SIGTERM, onFatalSignal);
+}
+
+void writeExr(const std::string& path, const ImageRgb& image, const std::string& sceneJson, const ExrMetadata& meta) {
   atomicWrite(path, [&](const std::string& tmp) {
     OIIO::ImageSpec spec(int(image.width), int(image.height), 3, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"R", "G", "B"};
     spec.attribute("compression", "zip");
     spec.attribute("oiio:ColorSpace", "Linear");
     if (!sceneJson.empty()) spec.attribute("lightshafts:scene", sceneJson);
+    for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
+    for (const auto& [k, v] : meta.ints) spec.attribute(k, v);
+    for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw std::runtime_error("cannot create EXR writer for " + path + ": " + OIIO::geterror());
     if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, image.rgb.data()) || !out->close())

@@ -4,15 +4,28 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lightshafts/image.h"
 
 namespace lightshafts::tools {
 
-// Linear float EXR with channels R, G, B (zip compression). Extra string attributes are stored
-// under the "lightshafts:" namespace. Throws std::runtime_error on failure.
-void writeExr(const std::string& path, const ImageRgb& image, const std::string& sceneJson = {});
+// Attributes an EXR carries (OpenImageIO attributes; `oiiotool --info -v` lists them). Names are
+// written as given, e.g. "lightshafts:frame".
+struct ExrMetadata {
+  std::vector<std::pair<std::string, std::string>> strings;
+  std::vector<std::pair<std::string, int>> ints;
+  std::vector<std::pair<std::string, float>> floats;
+};
+
+// Linear float EXR with channels R, G, B (zip compression); the scene as JSON in
+// "lightshafts:scene" and `meta`'s attributes. Throws std::runtime_error on failure.
+void writeExr(const std::string& path, const ImageRgb& image, const std::string& sceneJson = {}, const ExrMetadata& meta = {});
+
+// SIGINT and SIGTERM while an output is being written remove its temporary file before the process
+// dies of the signal (the tools call this once at start; a write in progress is the only state).
+void removeTemporaryOutputOnSignal();
 // Tone-mapped 8-bit sRGB PNG: exposure scales radiance (exposure <= 0: automatic, the 99.5th
 // percentile luminance becomes 1), then extended Reinhard x (1 + x/16) / (1 + x) per channel
 // (white at 4), then the sRGB curve through OpenImageIO.

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/image_io.h"
 #include "lightshafts/context.h"
 #include "lightshafts/reference.h"
 
@@ -41,32 +42,50 @@ std::string formatStats(const char* method, const std::string& device, const Fra
   return buf;
 }
 
-// The proposed and the conventional method: both through the public Renderer API (the renderer
-// picks the method from scene.render.method).
-RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
+}  // namespace
+
+struct RenderSession::Impl {
+  RenderOptions opt;
+  std::unique_ptr<HeadlessContext> ctx;
+  std::unique_ptr<Renderer> renderer;
+  std::string device;
+
+  // The proposed and the conventional method: both through the public Renderer API (the renderer
+  // picks the method from scene.render.method).
+  RenderResult renderGpu(const Scene& scene);
+};
+
+RenderResult RenderSession::Impl::renderGpu(const Scene& scene) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto msSince = [](Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); };
-  ContextOptions co;
-  co.validation = opt.validation;
-  co.device = opt.device;
-  auto ctx = HeadlessContext::create(co);
-  DeviceInfo info = ctx->deviceInfo();
-  if (!opt.quiet) info.diagnostics = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
-  auto renderer = Renderer::create(info);
-  if (!renderer) throw std::runtime_error(renderer.error().message);
-  Status s = renderer.value()->setScene(scene);
+  if (!ctx) {
+    ContextOptions co;
+    co.validation = opt.validation;
+    co.device = opt.device;
+    ctx = HeadlessContext::create(co);
+    device = ctx->deviceName();
+    DeviceInfo info = ctx->deviceInfo();
+    if (!opt.quiet) info.diagnostics = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+    auto created = Renderer::create(info);
+    if (!created) throw std::runtime_error(created.error().message);
+    renderer = std::move(created.value());
+    if (opt.countCrossings) {
+      Status c = renderer->setCrossingCount(true);
+      if (!c) throw std::runtime_error(c.error().message);
+    }
+  }
+  Status s = renderer->setScene(scene);
   if (!s) throw std::runtime_error(s.error().message);
-  if (opt.countCrossings) renderer.value()->setCrossingCount(true);
   const double startupMs = msSince(t0);
   const auto t1 = Clock::now();
-  HeadlessContext::Frame f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+  HeadlessContext::Frame f = ctx->render(*renderer, scene.camera.width, scene.camera.height);
   int frames = f.attempts;  // > 1 only if the first frame overflowed its planned capacity
   // Per-frame time as the paper counts it: CPU preparation (conventional) + GPU frame; the
   // median over frames 2..N (the first pays for shader JIT and buffer growth).
   std::vector<double> frameMs, cpuMs, gpuMs;
   for (uint32_t i = 1; i < opt.repeat; ++i) {
-    f = ctx->render(*renderer.value(), scene.camera.width, scene.camera.height);
+    f = ctx->render(*renderer, scene.camera.width, scene.camera.height);
     frames += f.attempts;
     frameMs.push_back(f.stats.cpuPrepareMs + f.stats.gpu.frame);
     cpuMs.push_back(f.stats.cpuPrepareMs);
@@ -83,7 +102,7 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   r.stats = f.stats;
   r.wallMs = f.wallMs;
   const bool conventional = scene.render.method == Method::Conventional;
-  r.summary = formatStats(conventional ? "conventional" : "proposed", ctx->deviceName(), f.stats, f.wallMs, conventional);
+  r.summary = formatStats(conventional ? "conventional" : "proposed", device, f.stats, f.wallMs, conventional);
   if (!frameMs.empty()) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "; median over %zu frames after the first: frame %.2f ms (CPU prepare %.2f, GPU %.2f)",
@@ -93,14 +112,17 @@ RenderResult renderGpuMethod(const Scene& scene, const RenderOptions& opt) {
   return r;
 }
 
-}  // namespace
+RenderSession::RenderSession(const RenderOptions& opt) : impl_(std::make_unique<Impl>()) { impl_->opt = opt; }
+RenderSession::~RenderSession() = default;
+const std::string& RenderSession::deviceName() const { return impl_->device; }
 
-RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
+RenderResult RenderSession::render(const Scene& scene) {
+  const RenderOptions& opt = impl_->opt;
   RenderResult r;
   switch (scene.render.method) {
     case Method::Proposed:
     case Method::Conventional:
-      r = renderGpuMethod(scene, opt);
+      r = impl_->renderGpu(scene);
       break;
     case Method::Reference: {
       ReferenceOptions ro;
@@ -112,6 +134,7 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
       if (tty) std::fprintf(stderr, "\n");
       r.image = std::move(ref.image);
       r.wallMs = ref.stats.seconds * 1e3;
+      r.framesMs = r.wallMs;
       char buf[256];
       std::snprintf(buf, sizeof buf, "reference on the CPU: %.2f s, estimated max relative error %.2e",
                     ref.stats.seconds, ref.stats.errorEstimate);
@@ -122,6 +145,32 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& opt) {
   for (float v : r.image.rgb)
     if (!std::isfinite(v)) throw std::runtime_error("the render produced a non-finite pixel value");
   return r;
+}
+
+RenderResult renderScene(const Scene& scene, const RenderOptions& opt) { return RenderSession(opt).render(scene); }
+
+void addRenderMetadata(const Scene& scene, const RenderResult& r, const std::string& device, ExrMetadata& meta) {
+  const Method m = scene.render.method;
+  const char* method = m == Method::Reference ? "reference" : m == Method::Conventional ? "conventional" : "proposed";
+  meta.strings.emplace_back("lightshafts:method", method);
+  if (m == Method::Proposed)
+    meta.strings.emplace_back("lightshafts:decomposition",
+                              scene.render.decomposition == Decomposition::Volumes ? "volumes" : "tetrahedra");
+  meta.strings.emplace_back("lightshafts:version", LIGHTSHAFTS_VERSION);
+  meta.strings.emplace_back("Software", std::string("lightshafts ") + LIGHTSHAFTS_VERSION);
+  if (!device.empty() && m != Method::Reference) meta.strings.emplace_back("lightshafts:device", device);
+  meta.strings.emplace_back("lightshafts:summary", r.summary);
+  if (m == Method::Reference) {
+    meta.floats.emplace_back("lightshafts:cpu_ms", float(r.wallMs));
+    return;
+  }
+  const PassTimes& g = r.stats.gpu;
+  meta.floats.emplace_back("lightshafts:gpu_frame_ms", float(g.frame));
+  meta.floats.emplace_back("lightshafts:gpu_surface_ms", float(g.surface));
+  meta.floats.emplace_back("lightshafts:gpu_decomposition_ms", float(g.decomposition));
+  meta.floats.emplace_back("lightshafts:gpu_raster_ms", float(g.raster));
+  meta.floats.emplace_back("lightshafts:gpu_composite_ms", float(g.composite));
+  if (m == Method::Conventional) meta.floats.emplace_back("lightshafts:cpu_prepare_ms", float(r.stats.cpuPrepareMs));
 }
 
 }  // namespace lightshafts::tools

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -98,6 +99,10 @@ int main(int argc, char** argv) {
 
   const tools::ImageMetrics m = tools::compareImages(a, b, threshold);
   const std::vector<double>& rel = m.perPixel;
+  // Bit for bit: how many of the R, G, B values differ in their float32 bits (0: identical images,
+  // which is what determinism tests ask; -0 and +0 differ, two equal NaN payloads do not).
+  size_t differing = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) differing += std::memcmp(&a.rgb[i], &b.rgb[i], sizeof(float)) != 0;
 
   if (!heatmap.empty()) {
     std::vector<unsigned char> px(m.pixels * 3);
@@ -138,6 +143,8 @@ int main(int argc, char** argv) {
     j["maxErrorPixel"] = {m.maxX, m.maxY};
     j["meanA"] = m.meanA;
     j["meanB"] = m.meanB;
+    j["differingValues"] = differing;
+    j["identical"] = differing == 0;
     if (block) j["blockRelativeRmse"] = tools::blockRelativeRmse(a, b, block), j["block"] = block;
     if (std::isfinite(m.psnr)) j["psnrDb"] = m.psnr; else j["psnrDb"] = nullptr;
     if (!heatmap.empty()) j["heatmap"] = heatmap;
@@ -146,6 +153,7 @@ int main(int argc, char** argv) {
     std::printf("compared        %zu of %zu pixels (luminance of B above %g x max %.6g)\n", m.masked, m.pixels, threshold,
                 m.maxLuminanceB);
     if (m.nonFinite) std::printf("non-finite      %zu pixels (left out)\n", m.nonFinite);
+    std::printf("bit for bit     %s (%zu of %zu values differ)\n", differing == 0 ? "identical" : "different", differing, a.rgb.size());
     std::printf("relative RMSE   %.6e\n", m.relativeRmse);
     if (block) std::printf("%ux%u blocks     %.6e (relative RMSE of block means)\n", block, block, tools::blockRelativeRmse(a, b, block));
     std::printf("image means     %.6e / %.6e = %.6f\n", m.meanA, m.meanB, m.meanB > 0 ? m.meanA / m.meanB : 0.0);

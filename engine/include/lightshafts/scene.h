@@ -17,6 +17,15 @@ using Vec2 = std::array<double, 2>;
 using Vec3 = std::array<double, 3>;
 using Rgb = std::array<double, 3>;
 
+// A camera keyframe of an animated shot (docs/scene-format.md, "camera.keyframes"): at shot time
+// `time` [s] (frame / fps) the camera is at `position`, looks at `lookAt`, with `fovYDeg`.
+struct CameraKeyframe {
+  double time = 0.0;
+  Vec3 position{0.0, 0.0, -4.0};
+  Vec3 lookAt{6.0, 0.0, -1.0};
+  double fovYDeg = 60.0;
+};
+
 struct Camera {
   Vec3 position{0.0, 0.0, -4.0};  // [m], must be under water for the shafts to be seen
   Vec3 lookAt{6.0, 0.0, -1.0};    // [m]
@@ -24,6 +33,9 @@ struct Camera {
   double fovYDeg = 60.0;          // full vertical field of view, (0, 179]
   uint32_t width = 640;           // [pixels]
   uint32_t height = 480;          // [pixels]
+  // Optional: keyframes of a moving camera, times strictly increasing. Empty: the camera above is
+  // fixed. The renderer itself reads only position/lookAt/fovYDeg: sceneAtShotTime() evaluates them.
+  std::vector<CameraKeyframe> keyframes;
 };
 
 struct Sun {
@@ -116,12 +128,21 @@ struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The scene of an animated shot at shot time t = frame / fps [s] (docs/scene-format.md, "Shots"):
+// the waves at surface.time + t; the camera interpolated between its keyframes (a C1 cubic Hermite
+// spline through them, Catmull-Rom tangents over the keyframe times, held before the first and after
+// the last); `keyframes` emptied, so the result is a still scene that renders that frame by itself.
+// Throws SceneError if t is negative or not finite, or the interpolated camera is invalid (names
+// camera.keyframes and the time).
+Scene sceneAtShotTime(const Scene& scene, double shotSeconds);
+
 // Hard limits that keep a render within memory; checked before anything is allocated.
 struct Limits {
   uint32_t maxResolution = 4096;  // surface vertices per side
   uint32_t maxImageSide = 16384;  // pixels
   uint64_t maxPixels = 64ull << 20;
   uint32_t maxWaves = 64;
+  uint32_t maxKeyframes = 4096;
 };
 constexpr Limits limits() { return {}; }
 

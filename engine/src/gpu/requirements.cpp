@@ -25,6 +25,11 @@ Missing missingRequirement(const DeviceCapabilities& caps) {
     return {"has no graphics+compute support in the given queue family (queueFlags " + std::to_string(caps.queueFlags) + ")",
             VK_ERROR_INITIALIZATION_FAILED};
   }
+  if (caps.maxPerStageStorageBuffers < kStorageBuffersPerStage) {
+    return {"allows " + std::to_string(caps.maxPerStageStorageBuffers) + " storage buffers per shader stage; lightshafts needs " +
+                std::to_string(kStorageBuffersPerStage) + " (maxPerStageDescriptorStorageBuffers)",
+            VK_ERROR_FEATURE_NOT_PRESENT};
+  }
   return {};
 }
 

@@ -15,7 +15,12 @@ struct DeviceCapabilities {
   VkFormat colorFormat = VK_FORMAT_UNDEFINED;    // the host's colour target format
   VkFormatFeatureFlags colorFormatFeatures = 0;  // its optimalTilingFeatures
   VkQueueFlags queueFlags = 0;                   // of the queue family given to record()
+  uint32_t maxPerStageStorageBuffers = 0;        // VkPhysicalDeviceLimits::maxPerStageDescriptorStorageBuffers
 };
+
+// Storage buffers one stage binds at most (the compute passes: frame, surface, counts, vertices,
+// counters; interface.h). Vulkan guarantees only 4; every desktop driver has far more.
+constexpr uint32_t kStorageBuffersPerStage = 5;
 
 struct Missing {
   std::string what;             // empty: nothing is missing

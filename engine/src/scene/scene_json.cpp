@@ -510,13 +510,43 @@ const char* phaseName(PhaseModel p) {
   return nullptr;
 }
 
+// The view of a camera (or a keyframe at `path`): look_at differs from position, up is neither
+// zero nor parallel to the view direction.
+void checkView(const std::string& path, const Vec3& position, const Vec3& lookAt, const Vec3& up, const std::string& upPath) {
+  const Vec3 view{lookAt[0] - position[0], lookAt[1] - position[1], lookAt[2] - position[2]};
+  Vec3 f{}, u{};
+  if (!normalized(view, f) || std::sqrt(view[0] * view[0] + view[1] * view[1] + view[2] * view[2]) < 1e-9) {
+    fail(child(path, "look_at"), "must differ from " + path + ".position (the view direction is look_at - position), got " + fmt(lookAt));
+  }
+  if (!normalized(up, u)) fail(upPath, "must not be the zero vector");
+  const Vec3 side{f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2], f[0] * u[1] - f[1] * u[0]};
+  if (std::sqrt(side[0] * side[0] + side[1] * side[1] + side[2] * side[2]) < 1e-6) {
+    fail(upPath, "must not be parallel to the view direction of " + path + " (look_at - position = " + fmt(view) + "), got " + fmt(up));
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Sections
+
+CameraKeyframe parseKeyframe(const Json& j, const std::string& path, double defaultFov) {
+  expectObject(j, path);
+  checkKeys(j, path, {"time", "position", "look_at", "fov_y_deg"});
+  for (const char* required : {"time", "position", "look_at"}) {
+    if (!member(j, required)) fail(child(path, required), "missing (every keyframe needs time, position and look_at)");
+  }
+  CameraKeyframe k;
+  k.time = readNumber(*member(j, "time"), child(path, "time"));
+  k.position = readVector<3>(*member(j, "position"), child(path, "position"));
+  k.lookAt = readVector<3>(*member(j, "look_at"), child(path, "look_at"));
+  k.fovYDeg = defaultFov;
+  if (const Json* v = member(j, "fov_y_deg")) k.fovYDeg = readNumber(*v, child(path, "fov_y_deg"));
+  return k;
+}
 
 void parseCamera(const Json& j, Camera& c) {
   const std::string path = "camera";
   expectObject(j, path);
-  checkKeys(j, path, {"position", "look_at", "up", "fov_y_deg", "width", "height"});
+  checkKeys(j, path, {"position", "look_at", "up", "fov_y_deg", "width", "height", "keyframes"});
   if (const Json* v = member(j, "position")) c.position = readVector<3>(*v, child(path, "position"));
   if (const Json* v = member(j, "look_at")) c.lookAt = readVector<3>(*v, child(path, "look_at"));
   if (const Json* v = member(j, "up")) c.up = readVector<3>(*v, child(path, "up"));
@@ -528,6 +558,16 @@ void parseCamera(const Json& j, Camera& c) {
   checkImageSize(w.approx, h.approx, w.shown, h.shown);  // both now <= maxImageSide
   c.width = static_cast<uint32_t>(w.value);
   c.height = static_cast<uint32_t>(h.value);
+  if (const Json* v = member(j, "keyframes")) {  // last: a keyframe without fov_y_deg takes camera.fov_y_deg
+    const std::string kfPath = child(path, "keyframes");
+    if (!v->is_array()) fail(kfPath, "expected an array of keyframes, got " + describe(*v));
+    if (v->size() > limits().maxKeyframes)
+      fail(kfPath, std::to_string(v->size()) + " keyframes given; the limit is " + std::to_string(limits().maxKeyframes));
+    std::vector<CameraKeyframe> keys;
+    keys.reserve(v->size());
+    for (size_t i = 0; i < v->size(); ++i) keys.push_back(parseKeyframe((*v)[i], child(kfPath, i), c.fovYDeg));
+    c.keyframes = std::move(keys);
+  }
 }
 
 void parseSun(const Json& j, Sun& s) {
@@ -799,15 +839,21 @@ void validateScene(const Scene& s) {
   if (c.width < 1) fail("camera.width", "expected a positive integer, got 0");
   if (c.height < 1) fail("camera.height", "expected a positive integer, got 0");
   checkImageSize(c.width, c.height, std::to_string(c.width), std::to_string(c.height));
-  const Vec3 view{c.lookAt[0] - c.position[0], c.lookAt[1] - c.position[1], c.lookAt[2] - c.position[2]};
-  Vec3 f{}, u{};
-  if (!normalized(view, f) || std::sqrt(view[0] * view[0] + view[1] * view[1] + view[2] * view[2]) < 1e-9) {
-    fail("camera.look_at", "must differ from camera.position (the view direction is look_at - position), got " + fmt(c.lookAt));
-  }
-  if (!normalized(c.up, u)) fail("camera.up", "must not be the zero vector");
-  const Vec3 side{f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2], f[0] * u[1] - f[1] * u[0]};
-  if (std::sqrt(side[0] * side[0] + side[1] * side[1] + side[2] * side[2]) < 1e-6) {
-    fail("camera.up", "must not be parallel to the view direction (look_at - position = " + fmt(view) + "), got " + fmt(c.up));
+  checkView("camera", c.position, c.lookAt, c.up, "camera.up");
+  if (c.keyframes.size() > limits().maxKeyframes)
+    fail("camera.keyframes", std::to_string(c.keyframes.size()) + " keyframes given; the limit is " +
+                                 std::to_string(limits().maxKeyframes));
+  for (size_t i = 0; i < c.keyframes.size(); ++i) {
+    const std::string path = child("camera.keyframes", i);
+    const CameraKeyframe& k = c.keyframes[i];
+    checkAtLeast(child(path, "time"), k.time, 0.0, true, "s");
+    if (i > 0 && !(k.time > c.keyframes[i - 1].time))
+      fail(child(path, "time"), "keyframe times must increase strictly, got " + fmt(k.time) + " s after " +
+                                    fmt(c.keyframes[i - 1].time) + " s");
+    checkPoint(child(path, "position"), k.position);
+    checkPoint(child(path, "look_at"), k.lookAt);
+    checkInterval(child(path, "fov_y_deg"), k.fovYDeg, 0.0, false, 179.0, true, "degrees");
+    checkView(path, k.position, k.lookAt, c.up, "camera.up");
   }
 
   // sun
@@ -884,6 +930,16 @@ std::string sceneToJson(const Scene& s) {
   camera["fov_y_deg"] = s.camera.fovYDeg;
   camera["width"] = s.camera.width;
   camera["height"] = s.camera.height;
+  OJson keyframes = OJson::array();
+  for (const CameraKeyframe& k : s.camera.keyframes) {
+    OJson key = OJson::object();
+    key["time"] = k.time;
+    key["position"] = vec(k.position);
+    key["look_at"] = vec(k.lookAt);
+    key["fov_y_deg"] = k.fovYDeg;
+    keyframes.push_back(key);
+  }
+  if (!keyframes.empty()) camera["keyframes"] = keyframes;  // a still scene's JSON stays as it was
 
   OJson sun = OJson::object();
   sun["zenith_deg"] = s.sun.zenithDeg;
