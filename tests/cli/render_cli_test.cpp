@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <string>
 
 #include "tool_run.h"
@@ -95,6 +96,40 @@ TEST_F(RenderCli, ConventionalMethodRendersAndPrintsStats) {
   EXPECT_EQ(bad.code, 2) << bad.out;
   EXPECT_NE(bad.out.find("slabs"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(dir_ / "b.png"));
+}
+
+// A full disk (a 64 KiB tmpfs, where the test may mount one): exit 1, one line with the cause, and
+// neither the output nor its temporary file left behind.
+TEST_F(RenderCli, FullDiskExitsOneWithTheCauseAndLeavesNoFile) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a 64 KiB tmpfs needs root";
+  const fs::path tiny = dir_ / "tiny";
+  fs::create_directories(tiny);
+  if (std::system(("mount -t tmpfs -o size=64k tmpfs " + tiny.string() + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (no CAP_SYS_ADMIN in this container)";
+  struct Unmount {
+    fs::path p;
+    ~Unmount() { (void)std::system(("umount " + p.string()).c_str()); }
+  } unmount{tiny};
+  const ToolRun r = runTool("--width 320 --height 240 --resolution 16 --out " + (tiny / "x.exr").string() + " --png " +
+                            (tiny / "x.png").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_EQ(lineCount(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("no space left"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::is_empty(tiny)) << "a file was left on the full disk";
+}
+
+// SIGINT while the output is being written: the temporary file is removed and no output appears.
+// The image is large enough (2048 x 2048 floats, 48 MiB) for the write to be caught in progress.
+TEST_F(RenderCli, InterruptDuringTheWriteRemovesTheTemporaryFile) {
+  const std::string tool = (lightshafts::testing::binDir() / "lightshafts-render").string();
+  const std::string out = (dir_ / "big.exr").string();
+  const std::string cmd = tool + " -q --width 2048 --height 2048 --resolution 8 --out " + out + " & pid=$!; seen=0; " +
+                          "for i in $(seq 6000); do if ls -a " + dir_.string() + " | grep -q '^\\.big\\.tmp'; then seen=1; kill -INT $pid; break; fi; " +
+                          "kill -0 $pid 2>/dev/null || break; sleep 0.01; done; wait $pid; echo \"status=$? seen=$seen\"";
+  const ToolRun r = lightshafts::testing::runCommand(cmd);
+  ASSERT_NE(r.out.find("seen=1"), std::string::npos) << "the write was never caught in progress: " << r.out;
+  EXPECT_NE(r.out.find("status=130"), std::string::npos) << "killed by SIGINT (128 + 2): " << r.out;
+  EXPECT_TRUE(fs::is_empty(dir_)) << "left behind: " << (fs::is_empty(dir_) ? "" : fs::directory_iterator(dir_)->path().string());
 }
 
 }  // namespace

@@ -28,6 +28,10 @@ struct ContextOptions {
   // Called for every validation error/warning, including those the layer reports while the context
   // is destroyed (e.g. objects never destroyed), so that a caller can count leaks after the fact.
   std::function<void(const std::string&)> onValidationMessage;
+  // Optional: wraps the loader's vkGetInstanceProcAddr before anything is loaded through it; the
+  // context and every renderer on its deviceInfo() then call through the wrapper (the fault-injection
+  // tests interpose failing calls here: tests/support/fault_injection.h).
+  PFN_vkGetInstanceProcAddr (*interposeProcAddr)(PFN_vkGetInstanceProcAddr loader) = nullptr;
 };
 
 // A depth buffer for render(), as a host engine would have drawn it (renderer.h: DepthTarget):

@@ -131,6 +131,7 @@ struct HeadlessContext::Impl {
     if (!library) throw std::runtime_error("cannot load the Vulkan loader libvulkan.so.1 (install libvulkan1 and mesa-vulkan-drivers)");
     gipa = reinterpret_cast<PFN_vkGetInstanceProcAddr>(dlsym(library, "vkGetInstanceProcAddr"));
     if (!gipa) throw std::runtime_error("libvulkan.so.1 has no vkGetInstanceProcAddr");
+    if (opt.interposeProcAddr) gipa = opt.interposeProcAddr(gipa);
     auto createInstance = reinterpret_cast<PFN_vkCreateInstance>(gipa(nullptr, "vkCreateInstance"));
     auto enumerateLayers = reinterpret_cast<PFN_vkEnumerateInstanceLayerProperties>(gipa(nullptr, "vkEnumerateInstanceLayerProperties"));
 

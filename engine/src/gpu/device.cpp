@@ -43,27 +43,48 @@ uint32_t findMemoryType(const DeviceRef& dev, uint32_t typeBits, MemoryKind kind
   throw VulkanError("no suitable Vulkan memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
 }
 
+namespace {
+// "vkBindBufferMemory (surface, 12 MiB) failed: VK_ERROR_OUT_OF_DEVICE_MEMORY": the call first (the
+// cause a host looks up), then what it was for.
+std::string failed(const char* call, const char* name, VkDeviceSize bytes, VkResult r) {
+  std::string s = std::string(call) + " (" + name;
+  if (bytes) s += ", " + (bytes >= (1u << 20) ? std::to_string(bytes >> 20) + " MiB" : std::to_string(bytes) + " bytes");
+  return s + ") failed: " + resultName(r);
+}
+}  // namespace
+
+// Every step that can fail releases what the earlier steps made (a constructor that throws runs no
+// destructor): reset() before each throw.
 Buffer::Buffer(const DeviceRef& dev, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind, const char* name)
     : dev_(&dev), size_(size) {
   VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   ci.size = size;
   ci.usage = usage;
   ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  check(dev.fn->vkCreateBuffer(dev.device, &ci, dev.allocator, &buffer_), name);
+  const auto fail = [&](const char* call, VkDeviceSize bytes, VkResult r) {
+    reset();
+    throw VulkanError(failed(call, name, bytes, r), r);
+  };
+  VkResult r = dev.fn->vkCreateBuffer(dev.device, &ci, dev.allocator, &buffer_);
+  if (r != VK_SUCCESS) buffer_ = VK_NULL_HANDLE, fail("vkCreateBuffer", size, r);
   VkMemoryRequirements req;
   dev.fn->vkGetBufferMemoryRequirements(dev.device, buffer_, &req);
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   ai.allocationSize = req.size;
-  ai.memoryTypeIndex = findMemoryType(dev, req.memoryTypeBits, kind);
-  VkResult r = dev.fn->vkAllocateMemory(dev.device, &ai, dev.allocator, &memory_);
-  if (r != VK_SUCCESS) {
+  try {
+    ai.memoryTypeIndex = findMemoryType(dev, req.memoryTypeBits, kind);
+  } catch (...) {
     reset();
-    throw VulkanError(std::string("allocating ") + std::to_string(req.size >> 20) + " MiB for " + name +
-                          " failed: " + resultName(r),
-                      r);
+    throw;
   }
-  check(dev.fn->vkBindBufferMemory(dev.device, buffer_, memory_, 0), name);
-  if (kind == MemoryKind::HostVisible) check(dev.fn->vkMapMemory(dev.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), name);
+  r = dev.fn->vkAllocateMemory(dev.device, &ai, dev.allocator, &memory_);
+  if (r != VK_SUCCESS) memory_ = VK_NULL_HANDLE, fail("vkAllocateMemory", req.size, r);
+  r = dev.fn->vkBindBufferMemory(dev.device, buffer_, memory_, 0);
+  if (r != VK_SUCCESS) fail("vkBindBufferMemory", 0, r);
+  if (kind == MemoryKind::HostVisible) {
+    r = dev.fn->vkMapMemory(dev.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_);
+    if (r != VK_SUCCESS) mapped_ = nullptr, fail("vkMapMemory", 0, r);
+  }
 }
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
@@ -101,24 +122,33 @@ Image::Image(const DeviceRef& dev, uint32_t width, uint32_t height, VkFormat for
   ci.tiling = VK_IMAGE_TILING_OPTIMAL;
   ci.usage = usage;
   ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  check(dev.fn->vkCreateImage(dev.device, &ci, dev.allocator, &image_), name);
+  const auto fail = [&](const char* call, VkDeviceSize bytes, VkResult r) {
+    reset();
+    throw VulkanError(failed(call, name, bytes, r), r);
+  };
+  VkResult r = dev.fn->vkCreateImage(dev.device, &ci, dev.allocator, &image_);
+  if (r != VK_SUCCESS) image_ = VK_NULL_HANDLE, fail("vkCreateImage", 0, r);
   VkMemoryRequirements req;
   dev.fn->vkGetImageMemoryRequirements(dev.device, image_, &req);
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   ai.allocationSize = req.size;
-  ai.memoryTypeIndex = findMemoryType(dev, req.memoryTypeBits, MemoryKind::DeviceLocal);
-  VkResult r = dev.fn->vkAllocateMemory(dev.device, &ai, dev.allocator, &memory_);
-  if (r != VK_SUCCESS) {
+  try {
+    ai.memoryTypeIndex = findMemoryType(dev, req.memoryTypeBits, MemoryKind::DeviceLocal);
+  } catch (...) {
     reset();
-    throw VulkanError(std::string("allocating image memory for ") + name + " failed: " + resultName(r), r);
+    throw;
   }
-  check(dev.fn->vkBindImageMemory(dev.device, image_, memory_, 0), name);
+  r = dev.fn->vkAllocateMemory(dev.device, &ai, dev.allocator, &memory_);
+  if (r != VK_SUCCESS) memory_ = VK_NULL_HANDLE, fail("vkAllocateMemory", req.size, r);
+  r = dev.fn->vkBindImageMemory(dev.device, image_, memory_, 0);
+  if (r != VK_SUCCESS) fail("vkBindImageMemory", 0, r);
   VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   vi.image = image_;
   vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
   vi.format = format;
   vi.subresourceRange = {aspect, 0, 1, 0, 1};
-  check(dev.fn->vkCreateImageView(dev.device, &vi, dev.allocator, &view_), name);
+  r = dev.fn->vkCreateImageView(dev.device, &vi, dev.allocator, &view_);
+  if (r != VK_SUCCESS) view_ = VK_NULL_HANDLE, fail("vkCreateImageView", 0, r);
 }
 
 Image& Image::operator=(Image&& o) noexcept {
