@@ -7,7 +7,11 @@ add_library(lightshafts_test_support STATIC ${support_sources})
 target_include_directories(lightshafts_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(lightshafts_test_support PUBLIC lightshafts::engine GTest::gtest PRIVATE lightshafts_warnings)
 
+# VK_LAYER_LIGHTSHAFTS_fault: simulated device loss for the tools (tests/fault_layer).
+add_subdirectory(fault_layer)
+
 set(test_env
+  "LIGHTSHAFTS_FAULT_LAYER_DIR=${CMAKE_CURRENT_BINARY_DIR}/fault_layer"
   "LIGHTSHAFTS_VALIDATION=1"
   "LIGHTSHAFTS_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data"
   "LIGHTSHAFTS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
@@ -64,7 +68,7 @@ if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
   target_link_libraries(lightshafts_cli_tests PRIVATE lightshafts_test_support GTest::gtest_main nlohmann_json::nlohmann_json
     OpenImageIO::OpenImageIO lightshafts_warnings)
   target_compile_definitions(lightshafts_cli_tests PRIVATE LIGHTSHAFTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(lightshafts_cli_tests lightshafts-render)
+  add_dependencies(lightshafts_cli_tests lightshafts-render VkLayer_lightshafts_fault)
   foreach(tool lightshafts-compare lightshafts-bench lightshafts-host-example)
     if(TARGET ${tool})
       add_dependencies(lightshafts_cli_tests ${tool})
@@ -100,6 +104,6 @@ set_tests_properties(install.consumer PROPERTIES ENVIRONMENT "${test_env_list}" 
 if(TARGET lightshafts-view)
   add_executable(lightshafts_view_tests ${CMAKE_CURRENT_SOURCE_DIR}/view/view_test.cpp)
   target_link_libraries(lightshafts_view_tests PRIVATE lightshafts_test_support lightshafts_tool_common GTest::gtest_main lightshafts_warnings)
-  add_dependencies(lightshafts_view_tests lightshafts-view lightshafts-render)
+  add_dependencies(lightshafts_view_tests lightshafts-view lightshafts-render VkLayer_lightshafts_fault)
   lightshafts_discover_tests(lightshafts_view_tests PROPERTIES TIMEOUT 300 RESOURCE_LOCK xvfb)
 endif()

@@ -139,6 +139,28 @@ TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
   EXPECT_GT(moved.mean, 4.0 * same.mean + 0.05) << "t=0: mean " << moved.mean << ", t=0.5: mean " << same.mean;
 }
 
+// Device loss (VK_LAYER_LIGHTSHAFTS_fault, tests/fault_layer) at the viewer's second submission:
+// exit 1 with one line naming VK_ERROR_DEVICE_LOST, no screenshot, within a time bound.
+TEST_F(ViewCli, DeviceLossExits1WithOneLine) {
+  SKIP_WITHOUT_XVFB();
+  const char* layer = std::getenv("LIGHTSHAFTS_FAULT_LAYER_DIR");
+  if (!layer) GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR is not set (run through ctest)";
+  const std::string png = path("view.png");
+  const std::string xvfb = "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800) + " -s '-screen 0 640x480x24' ";
+  const ToolRun r = run(xvfb + "env VK_LAYER_PATH=" + std::string(layer) + ":/usr/share/vulkan/explicit_layer.d " +
+                        "VK_INSTANCE_LAYERS=VK_LAYER_LIGHTSHAFTS_fault LIGHTSHAFTS_FAULT_LAYER=device_lost_at_submit=1 timeout 300 " +
+                        (binDir() / "lightshafts-view").string() + " -q --screenshot " + png + " --frames 5" + kScene);
+  if (r.code == 3 || r.out.find("Xvfb failed to start") != std::string::npos) GTEST_SKIP() << "no display: " << r.out;
+  std::string out = r.out;
+  const std::string tag = "[VK_LAYER_LIGHTSHAFTS_fault] simulating VK_ERROR_DEVICE_LOST from this submission on\n";
+  for (size_t p; (p = out.find(tag)) != std::string::npos;) out.erase(p, tag.size());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << r.out;
+  EXPECT_EQ(out.rfind("lightshafts-view: ", 0), 0u) << r.out;
+  EXPECT_NE(out.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(png));
+}
+
 // Bad input: exit 2, one line, no file, before any window is opened (no display needed).
 TEST_F(ViewCli, BadInputExits2WithoutWritingAFile) {
   const std::string viewer = (binDir() / "lightshafts-view").string();
