@@ -303,6 +303,9 @@ void Renderer::Impl::planBatches(const Slot& slot) {
 // exceeds maxStorageBufferRange cannot be drawn on this device; refused before anything changes,
 // with what it would need and the largest grid that fits (docs/reliability.md). Frames that need
 // more triangles than the vertex buffer holds are drawn in batches instead.
+// The scene's wave limit is the uniform array's size: raising one without the other fails here.
+static_assert(limits().maxWaves == gpu::kMaxWaves, "Limits::maxWaves must equal kMaxWaves (interface.h)");
+
 void Renderer::Impl::checkSceneFits(uint32_t n) const {
   const VkDeviceSize surfaceBytes = VkDeviceSize(n) * n * sizeof(gpu::SurfaceVertexGpu);
   const VkDeviceSize countBytes = (2 * VkDeviceSize(n - 1) * (n - 1) + 1) * sizeof(uint32_t);
@@ -416,7 +419,8 @@ void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height, 
   u.viewport = {float(width), float(height), 1.0f / float(width), 1.0f / float(height)};
   const Surface& sf = scene.surface;
   u.surface = {float(sf.size), float(sf.center[0]), float(sf.center[1]), float(sf.size / double(sf.resolution - 1))};
-  u.counts = {sf.resolution, uint32_t(sf.waves.size()), 2 * (sf.resolution - 1) * (sf.resolution - 1), capacity};
+  const uint32_t waveCount = uint32_t(std::min<size_t>(sf.waves.size(), gpu::kMaxWaves));  // == size: limits() is tied to kMaxWaves
+  u.counts = {sf.resolution, waveCount, 2 * (sf.resolution - 1) * (sf.resolution - 1), capacity};
   u.options = {std::max<uint32_t>(scene.render.segments, 1), scene.render.splitFoci ? 1u : 0u, 0u, 0u};
   u.tuning = {float(scene.render.shapeTolerance), float(scene.render.focusTolerance), 0.0f, 0.0f};
   if (depth) {
@@ -428,7 +432,7 @@ void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height, 
     u.tuning.w = float(b);
     u.options.z = depth->reversed ? 2u : 1u;
   }
-  for (size_t i = 0; i < sf.waves.size() && i < gpu::kMaxWaves; ++i) {
+  for (uint32_t i = 0; i < waveCount; ++i) {
     const Wave& w = sf.waves[i];
     const double k = 2.0 * kPi / w.wavelength;
     const double phase = w.phaseDeg * kPi / 180.0 + std::sqrt(kGravity * k) * sf.time;
