@@ -387,16 +387,18 @@ void main() {
   uvec3 idx = volumeVertices(gVolume);
   vec3 S[3], t[3];
   float flux = 0.0;
-  float reach = 0.0;
+  float reach = 0.0, sEye = 0.0;
   for (int k = 0; k < 3; ++k) {
     SurfaceVertexGpu v = sv[idx[k]];
     S[k] = v.position.xyz;
     t[k] = v.refracted.xyz;
     flux += v.position.w;
     reach = max(reach, distance(S[k], frame.eye.xyz));
+    sEye = max(sEye, max(0.0, (S[k].z - frame.eye.z) / max(-t[k].z, kMinBeamDescent)));
   }
   bool keep = flux > 0.0;
-  float sMax = min(kAttenuationCutoff / frame.extinction.w, reach + frame.up.w);
+  // Truncation (interface.h, docs/conventions.md): the budget counted from the eye's depth.
+  float sMax = min(sEye + frame.ambient.w / frame.extinction.w, reach + frame.up.w);
   if (keep) {
     vec3 pts[6] = vec3[6](S[0], S[1], S[2], S[0] + sMax * t[0], S[1] + sMax * t[1], S[2] + sMax * t[2]);
     keep = !outsideFrustum(pts);

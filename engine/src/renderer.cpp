@@ -414,7 +414,7 @@ void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height, 
   for (int k = 0; k < 3; ++k) c[k] = scene.water.absorption[k] + scene.water.scattering[k];
   u.extinction = v4(c, std::min({c[0], c[1], c[2]}));
   u.scattering = v4(scene.water.scattering, scene.water.phase == PhaseModel::Isotropic ? 0.0 : scene.water.g);
-  u.ambient = v4(scene.water.ambient, 0.0);
+  u.ambient = v4(scene.water.ambient, std::log(1.0 / scene.render.tolerance));
   u.sky = v4(scene.sky.radiance, model.maxHeight());
   u.viewport = {float(width), float(height), 1.0f / float(width), 1.0f / float(height)};
   const Surface& sf = scene.surface;

@@ -27,8 +27,10 @@ LS_CONST float kNearPlane = 1.0e-3;
 // the regulariser from removing flux far from foci when the sun's blur exceeds a grid cell (a
 // per-volume model cannot spread light into its neighbours); it bounds the peak concentration.
 LS_CONST float kFocusEpsMax = 1.0 / 64.0;
-// Light paths are cut where exp(-c_min s) < exp(-kAttenuationCutoff) (1e-6).
-LS_CONST float kAttenuationCutoff = 13.815510557964274;
+// Truncation (docs/conventions.md): a beam is kept to s_eye + ln(1/render.tolerance) / c_min, s_eye its
+// distance down to the eye's depth along t (descent |t_z| floored at kMinBeamDescent); the budget
+// ln(1/tolerance) travels in FrameUniforms::ambient.w (ln(1e6) = 13.8 by default).
+LS_CONST float kMinBeamDescent = 0.05;
 LS_CONST uint kMaxWaves = 64;
 // The sub-volume vertex buffer holds one batch of triangles (its size stays within the device's
 // maxStorageBufferRange and the renderer's memory budget); a frame emits and draws up to this many
@@ -101,7 +103,7 @@ struct FrameUniforms {
   vec4 sunIrradiance;// rgb E_sun [W/m^2]; w = water ior
   vec4 extinction;   // rgb c [1/m]; w = min over channels
   vec4 scattering;   // rgb b [1/m]; w = HG g
-  vec4 ambient;      // rgb A (radiance); w = unused
+  vec4 ambient;      // rgb A (radiance); w = ln(1 / render.tolerance), the truncation budget
   vec4 sky;          // rgb sky radiance; w = unused
   vec4 viewport;     // width, height, 1/width, 1/height [pixels]
   vec4 surface;      // size [m], center x, center y, grid step [m]

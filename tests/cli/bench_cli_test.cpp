@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "temp_dir_test.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
@@ -19,19 +20,12 @@ using nlohmann::json;
 namespace lightshafts::testing {
 namespace {
 
-class BenchCli : public ::testing::Test {
+class BenchCli : public lightshafts::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("lightshafts_bench_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   json readJson(const fs::path& p) {
     std::ifstream in(p);
     return json::parse(in);  // throws (fails the test) if it does not parse
   }
-  fs::path dir_;
 };
 
 const char* kPasses[] = {"surface", "decomposition", "raster", "composite", "frame", "wall", "record"};

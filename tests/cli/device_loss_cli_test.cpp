@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 
+#include "temp_dir_test.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
@@ -32,19 +33,15 @@ int lines(const std::string& s) {
   return n;
 }
 
-class DeviceLossCli : public ::testing::Test {
+class DeviceLossCli : public lightshafts::testing::TempDirTest {
  protected:
   void SetUp() override {
     const char* layer = std::getenv("LIGHTSHAFTS_FAULT_LAYER_DIR");
     if (!layer || !fs::exists(fs::path(layer) / "VkLayer_lightshafts_fault.json"))
       GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR does not hold the fault layer (run through ctest)";
     layerDir_ = layer;
-    dir_ = fs::temp_directory_path() / ("lightshafts_device_loss_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
   }
-  void TearDown() override { fs::remove_all(dir_); }
   // `timeout` bounds the run: 124 would mean something waited for a device that is gone.
   ToolRun lose(int atSubmit, const std::string& tool, const std::string& args) const {
     return lightshafts::testing::runCommand("VK_LAYER_PATH=" + layerDir_ + ":/usr/share/vulkan/explicit_layer.d VK_INSTANCE_LAYERS=VK_LAYER_LIGHTSHAFTS_fault " +
@@ -52,7 +49,6 @@ class DeviceLossCli : public ::testing::Test {
                                             " timeout 300 " + (lightshafts::testing::binDir() / tool).string() + " " + args);
   }
   std::string layerDir_;
-  fs::path dir_;
 };
 
 TEST_F(DeviceLossCli, RenderExitsOneWithOneLineAndNoOutput) {

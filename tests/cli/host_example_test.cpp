@@ -15,6 +15,7 @@
 
 #include "closed_form.h"
 #include "image_stats.h"
+#include "temp_dir_test.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
@@ -34,15 +35,8 @@ ImageRgb readExr(const fs::path& p) {
   return img;
 }
 
-class HostExample : public ::testing::Test {
+class HostExample : public lightshafts::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("lightshafts_host_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
 };
 
 Scene flatScene() {

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "temp_dir_test.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
@@ -22,15 +23,8 @@ using lightshafts::testing::ToolRun;
 
 ToolRun runTool(const std::string& args) { return lightshafts::testing::runTool("lightshafts-render", args); }
 
-class RenderCli : public ::testing::Test {
+class RenderCli : public lightshafts::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("lightshafts_render_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
 };
 
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "lightshafts/scene.h"
+#include "temp_dir_test.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
@@ -51,20 +52,17 @@ int countFiles(const fs::path& dir) {
   return n;
 }
 
-class ShotCli : public ::testing::Test {
+class ShotCli : public lightshafts::testing::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("lightshafts_shot_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
+    TempDirTest::SetUp();
     fs::create_directories(dir_ / "out");
     scene_ = dir_ / "shot.json";
     std::ofstream(scene_) << kShot;
   }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string base() const { return "--scene " + scene_.string() + " --validation "; }
   fs::path out(const char* name) const { return dir_ / "out" / name; }
-  fs::path dir_, scene_;
+  fs::path scene_;
 };
 
 TEST_F(ShotCli, RangeRendersEveryFrameThroughOneRendererWithMetadata) {

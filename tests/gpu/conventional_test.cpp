@@ -15,6 +15,9 @@
 // each case) plus a margin, and they must fall with K.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
+
 #include <cmath>
 
 #include "closed_form.h"
@@ -104,8 +107,10 @@ INSTANTIATE_TEST_SUITE_P(Slabs, ConventionalFlat, ::testing::ValuesIn(kSlabCases
 // means within 2% of the CPU reference. The conventional method samples the light field at the
 // slab corners only, and the swell focuses the light a few metres down: where a corner falls near
 // a focus its intensity is interpolated over the whole tetrahedron, so the image mean converges
-// with K, but not monotonically. Measured conventional mean / reference mean (rel. RMSE):
-// K = 16: 1.040 (8.9%), 32: 0.982 (5.8%), 64: 1.024 (4.0%), 128: 0.988 (3.4%); proposed: 1.0008.
+// with K, but not monotonically. Measured conventional mean / reference mean (rel. RMSE), with the
+// truncation counted from the eye's depth (conventions.md; the slabs span [0, s_max], which grew by
+// the eye's 8.6 m of beam): K = 16: 1.103 (13.3%), 32: 1.005 (4.4%), 64: 0.963 (5.3%),
+// 96: 0.985 (3.4%), 128: 0.971 (4.4%), 192: 1.009 (2.5%), 256: 1.014 (2.7%).
 TEST_F(GpuTest, ConventionalAndProposedMatchReferenceOnWaves) {
   Scene s = smallDefaultScene(96, 64, 32);
   s.water.phase = PhaseModel::Isotropic;
@@ -115,13 +120,14 @@ TEST_F(GpuTest, ConventionalAndProposedMatchReferenceOnWaves) {
   s.render.method = Method::Proposed;
   const ErrorStats prop = compareImages(renderGpu(s).image, ref, 0.01);
   s.render.method = Method::Conventional;
-  s.render.slabs = 128;
+  s.render.slabs = 256;
   const HeadlessContext::Frame conv = renderGpu(s);
   ASSERT_TRUE(allFinite(conv.image));
   const ErrorStats st = compareImages(conv.image, ref, 0.01);
   EXPECT_NEAR(prop.meanA / prop.meanB, 1.0, 0.02) << "proposed: " << prop.describe();
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.02) << "conventional: " << st.describe();
   EXPECT_LE(st.relRmse, 0.06) << "conventional: " << st.describe();
+  std::printf("[ conventional K=%u ] %s\n", s.render.slabs, st.describe().c_str());
   RecordProperty("conventionalRelRmse", std::to_string(st.relRmse));
   RecordProperty("conventionalMeanRatio", std::to_string(st.meanA / st.meanB));
   RecordProperty("proposedMeanRatio", std::to_string(prop.meanA / prop.meanB));

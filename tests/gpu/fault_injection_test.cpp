@@ -174,13 +174,16 @@ TEST(FaultInjection, DeviceLossIsReportedByReadStatsAndRecord) {
     auto& renderer = *created.value();
     ASSERT_TRUE(renderer.setScene(scene));
     ctx->render(renderer, 24, 16);  // a good frame first
+    const auto frameError = [&] {
+      try {
+        ctx->render(renderer, 24, 16);
+      } catch (const std::exception& e) {
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    };
     fi.armDeviceLoss(at, 0);
-    std::string message;
-    try {
-      ctx->render(renderer, 24, 16);
-    } catch (const std::exception& e) {
-      message = e.what();
-    }
+    const std::string message = frameError();
     EXPECT_NE(message.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << message;
     ASSERT_TRUE(fi.deviceLost());
     const auto st = renderer.readStats(0);
@@ -188,12 +191,7 @@ TEST(FaultInjection, DeviceLossIsReportedByReadStatsAndRecord) {
     EXPECT_EQ(st.error().vkResult, VK_ERROR_DEVICE_LOST) << st.error().message;
     EXPECT_NE(st.error().message.find("device"), std::string::npos) << st.error().message;
     // record() reports it too, whatever the host does next.
-    std::string recordMessage;
-    try {
-      ctx->render(renderer, 24, 16);
-    } catch (const std::exception& e) {
-      recordMessage = e.what();
-    }
+    const std::string recordMessage = frameError();
     EXPECT_NE(recordMessage.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << recordMessage;
     created.value().reset();
     ctx.reset();

@@ -115,5 +115,29 @@ TEST_F(GpuTest, FlatWaterAlongRefractionVector) {
   EXPECT_LE(st.max, 5e-2) << st.describe();
 }
 
+// Murky water with the eye 2 m down (absorption 20 /m, scattering 2 /m, HG g = 0.8, looking
+// across): all its light is far below 1e-6 of the sun's, and a cut counted from the surface drew
+// nothing (an image 1e5 times too dark). The truncation counts from the eye's depth, so the image
+// equals the closed form with no truncation at all (tolerance 1e-30), pixel by pixel and in mean.
+TEST_F(GpuTest, MurkyWaterKeepsTheLightAroundTheEye) {
+  FlatCase c{"murky", 30, 0, {0, 0, -2}, {10, 0, -2}, {0, 0, 1}, true, true, 9};
+  Scene scene = flatScene(c);
+  scene.water.absorption = {20, 20, 20};
+  scene.water.scattering = {2, 2, 2};
+  scene.water.g = 0.8;
+  const HeadlessContext::Frame frame = renderGpu(scene);
+  Scene exact = scene;
+  exact.render.tolerance = 1e-30;
+  const ImageRgb expected = flatWaterImage(exact);
+  ASSERT_TRUE(allFinite(frame.image));
+  const double meanGpu = imageMean(frame.image), meanExact = imageMean(expected);
+  ASSERT_GT(meanExact, 0.0);
+  EXPECT_NEAR(meanGpu / meanExact, 1.0, 0.01) << "GPU mean " << meanGpu << ", closed form " << meanExact;
+  const ErrorStats st = compareImages(frame.image, expected, 0.01);
+  ASSERT_GT(st.pixels, frame.image.pixelCount() / 4) << st.describe();
+  EXPECT_LE(st.median, 1e-3) << st.describe();
+  EXPECT_LE(st.p99, 1e-2) << st.describe();
+}
+
 }  // namespace
 }  // namespace lightshafts::testing

@@ -11,9 +11,8 @@
 namespace lightshafts::testing {
 namespace {
 
-// ln(1e6): light beyond this optical depth along the sun path is dropped (conventions.md,
-// "Truncation": s_max = kAttenuationCutoff / c_min).
-constexpr double kAttenuationCutoff = 13.815510557964274;
+// Truncation (conventions.md): the sun path is kept to s_eye + ln(1/render.tolerance) / c_min, s_eye
+// = the path down to the eye's depth (flat water: d_e / cos_t).
 // Below this |x|, phi uses its Taylor series; the next omitted term is x^4/120 < 1e-22.
 constexpr double kPhiSeriesLimit = 1e-5;
 
@@ -166,7 +165,7 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
   // Attenuation cut-off on the sun path: l_s(l) = (d_e - l v_z) / cos_t <= s_cut.
   const double cMin = std::min({c[0], c[1], c[2]});
   if (cMin > 0.0) {
-    const double sCut = kAttenuationCutoff / cMin;
+    const double sCut = std::max(0.0, de) / cosT + std::log(1.0 / scene.render.tolerance) / cMin;
     clipLinear(de, -v[2], sCut * cosT, lo, hi);
   }
   if (!(hi > lo)) return out;

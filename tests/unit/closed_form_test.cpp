@@ -151,7 +151,8 @@ Reference bruteForce(const Scene& scene, uint32_t i, uint32_t j) {
   const Vec3 t{-std::sin(thetaT) * std::cos(az), -std::sin(thetaT) * std::sin(az),
                -std::cos(thetaT)};
   const double trans = referenceFresnel(1.0, nw, thetaI);
-  const double sCut = kCutoff / std::min({c[0], c[1], c[2]});
+  // Truncation counted from the eye's depth: d_e / cos(theta_t) + ln(1/tolerance) / c_min.
+  const double sCut = std::max(0.0, -e[2]) / std::cos(thetaT) + std::log(1.0 / scene.render.tolerance) / std::min({c[0], c[1], c[2]});
   const double half = 0.5 * scene.surface.size;
 
   const auto point = [&](double l) { return add(e, scale(v, l)); };
@@ -475,11 +476,12 @@ TEST(ClosedFormPixel, ScenesExerciseWhatTheyClaim) {
     EXPECT_EQ(cf.litBegin, 0.0);
     EXPECT_LT(cf.litEnd, cf.rayLength);
   }
-  {  // Straight down from 2 m, sun overhead, c = 2: l_s = 2 + l <= ln(1e6)/2.
+  {  // Straight down from 2 m, sun overhead, c = 2: l_s = 2 + l <= 2 + ln(1e6)/2 (the budget counts
+     // from the eye's depth), so the lit part of the ray is ln(1e6)/2 long.
     const Case c = find("sun0_down_cutoff_iso_murky");
     const ClosedFormTerms cf = flatWaterPixel(c.scene, 0, 0);
     EXPECT_EQ(cf.litBegin, 0.0);
-    EXPECT_NEAR(cf.litEnd, kCutoff / 2.0 - 2.0, 1e-12);
+    EXPECT_NEAR(cf.litEnd, kCutoff / 2.0, 1e-12);
   }
   {  // Outside Snell's window: only the deep water's reflected ambient, b A / c e^{-cL}.
     const Case c = find("sun60_up_outside_window_hg_murky");

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/image_io.h"
+#include "temp_dir_test.h"
 #include "tool_run.h"
 
 namespace fs = std::filesystem;
@@ -69,16 +70,9 @@ Diff diff(const ImageRgb& a, const ImageRgb& b) {
   return d;
 }
 
-class ViewCli : public ::testing::Test {
+class ViewCli : public lightshafts::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("lightshafts_view_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const char* name) const { return (dir_ / name).string(); }
-  fs::path dir_;
 };
 
 #define SKIP_WITHOUT_XVFB()                                                             \
@@ -147,14 +141,17 @@ TEST_F(ViewCli, DeviceLossExits1WithOneLine) {
   if (!layer) GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR is not set (run through ctest)";
   const std::string png = path("view.png");
   const std::string xvfb = "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800) + " -s '-screen 0 640x480x24' ";
-  const ToolRun r = run(xvfb + "env VK_LAYER_PATH=" + std::string(layer) + ":/usr/share/vulkan/explicit_layer.d " +
+  // The viewer's own exit status is echoed (xvfb-run's may report its clean-up instead).
+  const ToolRun r = run(xvfb + "sh -c 'VK_LAYER_PATH=" + std::string(layer) + ":/usr/share/vulkan/explicit_layer.d " +
                         "VK_INSTANCE_LAYERS=VK_LAYER_LIGHTSHAFTS_fault LIGHTSHAFTS_FAULT_LAYER=device_lost_at_submit=1 timeout 300 " +
-                        (binDir() / "lightshafts-view").string() + " -q --screenshot " + png + " --frames 5" + kScene);
-  if (r.code == 3 || r.out.find("Xvfb failed to start") != std::string::npos) GTEST_SKIP() << "no display: " << r.out;
-  std::string out = r.out;
+                        (binDir() / "lightshafts-view").string() + " -q --screenshot " + png + " --frames 5" + kScene +
+                        "; echo viewer-exit=$?'");
+  if (r.out.find("viewer-exit=3") != std::string::npos || r.out.find("Xvfb failed to start") != std::string::npos)
+    GTEST_SKIP() << "no display: " << r.out;
+  std::string out = r.out.substr(0, r.out.find("viewer-exit="));
   const std::string tag = "[VK_LAYER_LIGHTSHAFTS_fault] simulating VK_ERROR_DEVICE_LOST from this submission on\n";
   for (size_t p; (p = out.find(tag)) != std::string::npos;) out.erase(p, tag.size());
-  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("viewer-exit=1"), std::string::npos) << r.out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << r.out;
   EXPECT_EQ(out.rfind("lightshafts-view: ", 0), 0u) << r.out;
   EXPECT_NE(out.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.out;

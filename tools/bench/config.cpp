@@ -18,6 +18,7 @@ const std::vector<Knob>& knobs() {
       {"shape_tolerance", "number > 0", "proposed: split where the rays spread by this x triangle size"},
       {"focus_tolerance", "number > 0", "proposed: split where the cross-section changes by this fraction"},
       {"segments", "integer >= 1", "proposed: minimum pieces per volume along its rays"},
+      {"tolerance", "number in [1e-30, 0.1]", "truncation budget: beams end at this fraction of the light at the eye's depth (render.tolerance)"},
       {"split_foci", "on | off", "proposed: split volumes at caustic foci"},
       {"slabs", "integer >= 1", "conventional: slabs per illumination volume"},
       {"target", "rgba32f | rgba16f", "float precision of the accumulation (colour) target"},
@@ -145,6 +146,8 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     scene.render.focusTolerance = number(k, v);
   } else if (k == "segments") {
     scene.render.segments = integer(k, v, 1);
+  } else if (k == "tolerance") {
+    scene.render.tolerance = number(k, v);
   } else if (k == "split_foci") {
     if (v == "on" || v == "true") scene.render.splitFoci = true;
     else if (v == "off" || v == "false") scene.render.splitFoci = false;

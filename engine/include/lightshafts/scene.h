@@ -88,6 +88,10 @@ enum class Quadrature { ClosedForm, Gauss2, Gauss4 };
 
 struct Render {
   double maxDistance = 60.0;  // [m] where view rays end if they meet nothing
+  // Relative error budget of the truncation (docs/conventions.md, "Truncation"): a beam is cut where
+  // its light has fallen to this fraction of the light at the eye's depth, exp(-c_min (s - s_eye)).
+  // The default 1e-6 is the old fixed cut of clear water; murky water keeps the light near the eye.
+  double tolerance = 1e-6;
   Method method = Method::Proposed;
   Decomposition decomposition = Decomposition::Volumes;
   Quadrature quadrature = Quadrature::ClosedForm;

@@ -48,6 +48,8 @@
 
 namespace lightshafts::passes {
 
+static_assert(float(reference::kMinBeamDescent) == gpu::kMinBeamDescent, "the CPU and GPU truncation must agree");
+
 namespace {
 
 using reference::cross;
@@ -84,7 +86,7 @@ class Builder {
     slabs_ = std::max<uint32_t>(scene.render.slabs, 1);
     maxDistance_ = scene.render.maxDistance;
     near_ = double(gpu::kNearPlane);
-    sCut_ = optics_.cMin > 0.0 ? reference::kAttenuationCutoff / optics_.cMin : std::numeric_limits<double>::infinity();
+    budget_ = optics_.cMin > 0.0 ? std::log(1.0 / scene.render.tolerance) / optics_.cMin : std::numeric_limits<double>::infinity();
   }
 
   ConventionalStats build() {
@@ -103,7 +105,7 @@ class Builder {
     rayIndex_.assign(size_t(n) * n * levels, kNone);
     for (uint32_t k = 0; k < n * n; ++k) {
       const SurfaceVertex& sv = surface_[k];
-      const double sMax = std::min(sCut_, length(sv.position - eye_) + maxDistance_);
+      const double sMax = std::min(reference::beamToEyeDepth(sv, eye_) + budget_, length(sv.position - eye_) + maxDistance_);
       for (uint32_t j = 0; j < levels; ++j) {
         const size_t id = size_t(k) * levels + j;
         const double s = j == slabs_ ? sMax : sMax * double(j) / double(slabs_);
@@ -411,7 +413,7 @@ class Builder {
   std::vector<uint32_t> rayIndex_;
   reference::Volume volume_{};
   Vec3 eye_, f_, r_, u_;
-  double tanX_ = 1, tanY_ = 1, maxDistance_ = 0, near_ = 1e-3, sCut_ = 0;
+  double tanX_ = 1, tanY_ = 1, maxDistance_ = 0, near_ = 1e-3, budget_ = 0;
   uint32_t slabs_ = 1;
 };
 

@@ -171,7 +171,7 @@ std::vector<Volume> buildVolumes(const Scene& scene, const SurfaceModel& surface
     for (uint32_t i = 0; i < n; ++i) vertices[size_t(j) * n + i] = surface.vertex(i, j);
 
   const double alpha = surface.sunRadiusInWater();
-  const double sCut = optics.cMin > 0.0 ? kAttenuationCutoff / optics.cMin : std::numeric_limits<double>::infinity();
+  const double budget = optics.cMin > 0.0 ? std::log(1.0 / scene.render.tolerance) / optics.cMin : std::numeric_limits<double>::infinity();
   std::vector<Volume> volumes;
   const uint32_t count = surface.volumeCount();
   for (uint32_t id = 0; id < count; ++id) {
@@ -185,7 +185,8 @@ std::vector<Volume> buildVolumes(const Scene& scene, const SurfaceModel& surface
     if (!setVolumeGeometry(a, b, c, alpha, v)) continue;
     const double reach = std::max({length(a.position - eye), length(b.position - eye), length(c.position - eye)}) +
                          scene.render.maxDistance;
-    v.sMax = std::min(sCut, reach);
+    const double sEye = std::max({beamToEyeDepth(a, eye), beamToEyeDepth(b, eye), beamToEyeDepth(c, eye)});
+    v.sMax = std::min(sEye + budget, reach);
 
     // Chunks: in the sheared frame a chunk of length ds is boxed by its cross-section widened by
     // ds times the volume's largest sheared horizontal slope; cut so that the widening is at most

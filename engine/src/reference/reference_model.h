@@ -17,7 +17,14 @@ namespace lightshafts::reference {
 // Model constants, redefined from shaders/shared/interface.h (a GLSL/C++ header that needs glm):
 // the cap of the caustic regulariser's eps, and ln(1e6), the optical depth where light paths end.
 constexpr double kFocusEpsMax = 1.0 / 64.0;
-constexpr double kAttenuationCutoff = 13.815510557964274;
+constexpr double kAttenuationCutoff = 13.815510557964274;  // ln(1e6): the default render.tolerance
+// Truncation (docs/conventions.md): the beam from S along t is kept to s_eye + ln(1/tolerance) / c_min,
+// where s_eye is its distance down to the eye's depth (0 when the eye is not below S). The
+// descent is floored at kMinBeamDescent (refraction keeps |t_z| >= 0.66 on flat water).
+constexpr double kMinBeamDescent = 0.05;
+inline double beamToEyeDepth(const SurfaceVertex& v, const Vec3& eye) {
+  return std::max(0.0, (v.position[2] - eye[2]) / std::max(-v.refracted[2], kMinBeamDescent));
+}
 
 // ---- small vector helpers ---------------------------------------------------------------------
 inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }

@@ -661,8 +661,9 @@ void parseSky(const Json& j, Sky& s) {
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
-  checkKeys(j, path, {"max_distance", "method", "decomposition", "quadrature", "split_foci", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
+  checkKeys(j, path, {"max_distance", "tolerance", "method", "decomposition", "quadrature", "split_foci", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
   if (const Json* v = member(j, "max_distance")) r.maxDistance = readNumber(*v, child(path, "max_distance"));
+  if (const Json* v = member(j, "tolerance")) r.tolerance = readNumber(*v, child(path, "tolerance"));
   if (const Json* v = member(j, "method")) {
     const std::string& name = readString(*v, child(path, "method"));
     if (name == "proposed") r.method = Method::Proposed;
@@ -901,6 +902,7 @@ void validateScene(const Scene& s) {
   // render
   const Render& r = s.render;
   checkInterval("render.max_distance", r.maxDistance, 0.0, false, kMaxDistance, true, "m");
+  checkInterval("render.tolerance", r.tolerance, 1e-30, true, 0.1, true, "");
   if (!methodName(r.method)) fail("render.method", "invalid value " + std::to_string(static_cast<int>(r.method)));
   if (!decompositionName(r.decomposition))
     fail("render.decomposition", "invalid value " + std::to_string(static_cast<int>(r.decomposition)));
@@ -978,6 +980,7 @@ std::string sceneToJson(const Scene& s) {
 
   OJson render = OJson::object();
   render["max_distance"] = s.render.maxDistance;
+  render["tolerance"] = s.render.tolerance;
   render["method"] = name(methodName(s.render.method), "render.method", static_cast<int>(s.render.method));
   render["decomposition"] = name(decompositionName(s.render.decomposition), "render.decomposition",
                                  static_cast<int>(s.render.decomposition));
