@@ -103,9 +103,15 @@ class Builder {
     rayView_.resize(size_t(n) * n * levels);
     rayS_.resize(size_t(n) * n * levels);
     rayIndex_.assign(size_t(n) * n * levels, kNone);
+    // The slabs end at the truncation (conventions.md) with one s_eye for the whole grid (the
+    // largest): a per-vertex s_eye follows the wave slopes through t_z, so neighbouring rays would
+    // get wiggling slab positions and skewed tetrahedra (at K = 16 the error tripled); in flat water
+    // every vertex has the same s_eye anyway. The smooth per-vertex reach bound stays.
+    double sEye = 0.0;
+    for (uint32_t k = 0; k < n * n; ++k) sEye = std::max(sEye, reference::beamToEyeDepth(surface_[k], eye_));
     for (uint32_t k = 0; k < n * n; ++k) {
       const SurfaceVertex& sv = surface_[k];
-      const double sMax = std::min(reference::beamToEyeDepth(sv, eye_) + budget_, length(sv.position - eye_) + maxDistance_);
+      const double sMax = std::min(sEye + budget_, length(sv.position - eye_) + maxDistance_);
       for (uint32_t j = 0; j < levels; ++j) {
         const size_t id = size_t(k) * levels + j;
         const double s = j == slabs_ ? sMax : sMax * double(j) / double(slabs_);
