@@ -2,8 +2,9 @@
 // Decomposition pass (the proposed method): one invocation per illumination volume.
 //
 // A volume (the prism swept by a surface triangle's refraction vectors, truncated at s_max) is cut
-// along the rays where its cross-section inverts (caustic foci) and into `segments` uniform pieces,
-// each piece into three tetrahedra (diagonals chosen by global vertex order, so neighbouring volumes
+// along the rays where its cross-section inverts (caustic foci) and into at least `segments` pieces
+// (more where the rays spread or the cross-section changes beyond render.shape_tolerance /
+// focus_tolerance), each piece into three tetrahedra (diagonals chosen by global vertex order, so neighbouring volumes
 // share their side faces exactly). Each tetrahedron is clipped at the near plane and split on
 // screen into the regions where its (entry face, exit face) pair is constant: the intersections of
 // each front face's projection with each back face's projection. Every region is written as a fan

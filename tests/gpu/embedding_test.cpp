@@ -100,7 +100,7 @@ TEST(Embedding, DestroyAndRecreate100TimesLeaksNoVulkanObject) {
 TEST(Embedding, SynchronizationValidationIsClean) {
   auto messages = std::make_shared<std::atomic<int>>(0);
   {
-    SyncValidatorLeaksIgnored ignored;
+    [[maybe_unused]] SyncValidatorLeaksIgnored ignored;
     ContextOptions o;
     o.validation = true;
     o.synchronizationValidation = true;

@@ -12,6 +12,11 @@
 //                       in flight on the GPU (the host's usual frame-slot fence wait). With
 //                       frame.depth the host's depth image is sampled (not attached): every view
 //                       segment is cut at the scene depth. Host images are left in the layouts given.
+//                       A record() whose depth target appears or disappears against the previous
+//                       frame rebuilds the shafts and composite pipelines inside record() (shader
+//                       compilation, like setScene's; only one variant is kept, so every such
+//                       switch pays it): keep the depth choice stable. A lost device is reported
+//                       here (VK_ERROR_DEVICE_LOST) and by readStats, for every later call.
 //   resize              nothing to call: each record() takes the extent (and so the aspect ratio)
 //                       from its target; the scene camera's width/height matter to the tools only.
 //                       Target images and views may change from one frame to the next.

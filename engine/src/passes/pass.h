@@ -1,5 +1,6 @@
 // What every pass is given: the device, the pipeline cache, and the frame's shared binding set.
-// Each pass owns its pipelines and records its own barriers (docs/architecture.md).
+// Each pass owns its pipelines and records its dispatches and draws; the barriers between passes
+// are recorded by Renderer::Impl::recordFrame, which orders the whole frame (docs/architecture.md).
 #pragma once
 
 #include "gpu/device.h"
