@@ -18,45 +18,26 @@ namespace {
 
 using lightshafts::testing::ToolRun;
 
-// The tool's own output: the layer's announcement of the simulated loss removed (it may land in
-// the middle of a progress line).
-std::string toolLines(const std::string& out) {
-  const std::string tag = "[VK_LAYER_LIGHTSHAFTS_fault] simulating VK_ERROR_DEVICE_LOST from this submission on\n";
-  std::string s = out;
-  for (size_t p; (p = s.find(tag)) != std::string::npos;) s.erase(p, tag.size());
-  return s;
-}
-
-int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
 class DeviceLossCli : public lightshafts::testing::TempDirTest {
  protected:
   void SetUp() override {
-    const char* layer = std::getenv("LIGHTSHAFTS_FAULT_LAYER_DIR");
-    if (!layer || !fs::exists(fs::path(layer) / "VkLayer_lightshafts_fault.json"))
+    if (lightshafts::testing::faultLayerEnv(0).empty())
       GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR does not hold the fault layer (run through ctest)";
-    layerDir_ = layer;
     TempDirTest::SetUp();
   }
   // `timeout` bounds the run: 124 would mean something waited for a device that is gone.
   ToolRun lose(int atSubmit, const std::string& tool, const std::string& args) const {
-    return lightshafts::testing::runCommand("VK_LAYER_PATH=" + layerDir_ + ":/usr/share/vulkan/explicit_layer.d VK_INSTANCE_LAYERS=VK_LAYER_LIGHTSHAFTS_fault " +
-                                            "LIGHTSHAFTS_FAULT_LAYER=device_lost_at_submit=" + std::to_string(atSubmit) +
-                                            " timeout 300 " + (lightshafts::testing::binDir() / tool).string() + " " + args);
+    return lightshafts::testing::runCommand(lightshafts::testing::faultLayerEnv(atSubmit) + "timeout 300 " +
+                                            (lightshafts::testing::binDir() / tool).string() + " " + args);
   }
-  std::string layerDir_;
 };
 
 TEST_F(DeviceLossCli, RenderExitsOneWithOneLineAndNoOutput) {
   const ToolRun r = lose(0, "lightshafts-render", "--width 32 --height 24 --resolution 8 --out " + (dir_ / "x.exr").string() +
                                                      " --png " + (dir_ / "x.png").string());
-  const std::string out = toolLines(r.out);
+  const std::string out = lightshafts::testing::withoutFaultLayerNotice(r.out);
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_EQ(lines(out), 1) << r.out;
+  EXPECT_EQ(lightshafts::testing::lineCount(out), 1) << r.out;
   EXPECT_EQ(out.rfind("lightshafts-render: ", 0), 0u) << r.out;
   EXPECT_NE(out.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[VK_LAYER_LIGHTSHAFTS_fault]"), std::string::npos) << "the layer was not loaded: " << r.out;
@@ -68,9 +49,9 @@ TEST_F(DeviceLossCli, RenderExitsOneWithOneLineAndNoOutput) {
 TEST_F(DeviceLossCli, ShotStopsAtTheLostFrameKeepingTheFramesBefore) {
   const ToolRun r = lose(2, "lightshafts-render", "-q --width 32 --height 24 --resolution 8 --frames 0-5 --out " +
                                                      (dir_ / "f_#.exr").string());
-  const std::string out = toolLines(r.out);
+  const std::string out = lightshafts::testing::withoutFaultLayerNotice(r.out);
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_EQ(lines(out), 1) << r.out;
+  EXPECT_EQ(lightshafts::testing::lineCount(out), 1) << r.out;
   EXPECT_NE(out.find("frame 2: "), std::string::npos) << r.out;
   EXPECT_NE(out.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "f_0.exr"));
@@ -80,7 +61,7 @@ TEST_F(DeviceLossCli, ShotStopsAtTheLostFrameKeepingTheFramesBefore) {
 
 TEST_F(DeviceLossCli, BenchExitsOneWithOneLine) {
   const ToolRun r = lose(1, "lightshafts-bench", "--width 32 --height 24 --sweep grid=8 --warmup 0 --reps 2");
-  const std::string out = toolLines(r.out);
+  const std::string out = lightshafts::testing::withoutFaultLayerNotice(r.out);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(out.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.out;
   EXPECT_EQ(out.find("VK_ERROR_DEVICE_LOST"), out.rfind("VK_ERROR_DEVICE_LOST")) << "said once: " << r.out;

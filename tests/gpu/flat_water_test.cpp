@@ -63,13 +63,9 @@ Scene flatScene(const FlatCase& c) {
 class FlatWater : public GpuTest, public ::testing::WithParamInterface<FlatCase> {};
 
 TEST_P(FlatWater, MatchesClosedForm) {
-  const Scene scene = flatScene(GetParam());
-  const ImageRgb expected = flatWaterImage(scene);
-  const HeadlessContext::Frame frame = renderGpu(scene);
-  ASSERT_TRUE(allFinite(frame.image));
-  ASSERT_TRUE(allNonNegative(frame.image));
-  const ErrorStats st = compareImages(frame.image, expected, 0.01);
-  ASSERT_GT(st.pixels, frame.image.pixelCount() / 4) << "too few lit pixels to test: " << st.describe();
+  const FlatComparison c = renderedAgainstFlatClosedForm(flatScene(GetParam()));
+  const ErrorStats& st = c.stats;
+  ASSERT_GT(st.pixels, c.frame.image.pixelCount() / 4) << "too few lit pixels to test: " << st.describe();
   EXPECT_LE(st.median, 1e-3) << st.describe();
   EXPECT_LE(st.p99, 1e-2) << st.describe();
   EXPECT_LE(st.max, 5e-2) << st.describe();
@@ -109,7 +105,7 @@ TEST_F(GpuTest, FlatWaterAlongRefractionVector) {
   const Vec3 d = alongRefraction(40, -1);  // toward the sun's image
   c.lookAt = {c.eye[0] + d[0], c.eye[1] + d[1], c.eye[2] + d[2]};
   const Scene scene = flatScene(c);
-  const ErrorStats st = compareImages(renderGpu(scene).image, flatWaterImage(scene), 0.01);
+  const ErrorStats st = renderedAgainstFlatClosedForm(scene).stats;
   EXPECT_LE(st.median, 1e-3) << st.describe();
   EXPECT_LE(st.p99, 1e-2) << st.describe();
   EXPECT_LE(st.max, 5e-2) << st.describe();

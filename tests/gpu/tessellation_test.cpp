@@ -123,21 +123,17 @@ size_t pixelsAbove(const ImageRgb& image, const ImageRgb& expected, double thres
 class FlatTessellation : public GpuTest, public ::testing::WithParamInterface<TessCase> {};
 
 TEST_P(FlatTessellation, VolumesEqualTheClosedForm) {
-  const Scene scene = tessellationScene(GetParam());
-  const ImageRgb expected = flatWaterImage(scene);
-  const HeadlessContext::Frame frame = renderGpu(scene);
-  ASSERT_TRUE(allFinite(frame.image));
-  ASSERT_TRUE(allNonNegative(frame.image));
-  const ErrorStats st = compareImages(frame.image, expected, 0.01);
+  const FlatComparison c = renderedAgainstFlatClosedForm(tessellationScene(GetParam()));
+  const ErrorStats& st = c.stats;
   std::printf("[ tessellation ] volumes    %-36s %s\n", GetParam().name, st.describe().c_str());
-  ASSERT_GT(st.pixels, frame.image.pixelCount() / 4) << "too few lit pixels to test: " << st.describe();
+  ASSERT_GT(st.pixels, c.frame.image.pixelCount() / 4) << "too few lit pixels to test: " << st.describe();
   EXPECT_LE(st.median, 1e-4) << st.describe();
   EXPECT_LE(st.p99, GetParam().p99Bound) << st.describe();
   // Issue bound max 1e-2: met but for single pixels (docs/accuracy.md, "Tessellation": open): a ray
   // lying exactly in a face through the eye (symmetric views put pixel centres there) can be
   // claimed by both pieces or neither, and a ray grazing a piece's edge can lose it. Bounded here:
   // at most two pixels above 1e-2.
-  EXPECT_LE(pixelsAbove(frame.image, expected, 0.01, 1e-2), 2u) << st.describe();
+  EXPECT_LE(pixelsAbove(c.frame.image, c.expected, 0.01, 1e-2), 2u) << st.describe();
   RecordProperty("median", std::to_string(st.median));
   RecordProperty("p99", std::to_string(st.p99));
   RecordProperty("max", std::to_string(st.max));

@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include "closed_form.h"
+
 namespace lightshafts::testing {
 
 HeadlessContext& sharedContext() {
@@ -28,6 +30,14 @@ HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight, co
   Status s = renderer.value()->setScene(scene);
   if (!s) throw std::runtime_error(s.error().message);
   return ctx.render(*renderer.value(), scene.camera.width, scene.camera.height, depth);
+}
+
+FlatComparison renderedAgainstFlatClosedForm(const Scene& scene) {
+  FlatComparison c{renderGpu(scene), flatWaterImage(scene), {}};
+  EXPECT_TRUE(allFinite(c.frame.image));
+  EXPECT_TRUE(allNonNegative(c.frame.image));
+  c.stats = compareImages(c.frame.image, c.expected, 0.01);
+  return c;
 }
 
 void GpuTest::SetUp() {

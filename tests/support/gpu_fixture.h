@@ -6,6 +6,7 @@
 
 #include <memory>
 
+#include "image_stats.h"
 #include "lightshafts/context.h"
 #include "lightshafts/image.h"
 #include "lightshafts/scene.h"
@@ -20,6 +21,15 @@ Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution);
 // Renders with a fresh renderer through the public API; fails the test on any error.
 // With `depth`, the frame is cut at that host depth buffer.
 HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight = 1, const HostDepth* depth = nullptr);
+
+// Renders `scene` (fresh renderer) and compares it with the independent flat-water closed form
+// (closed_form.h; pixels above 1% of its peak); fails the test on non-finite or negative pixels.
+struct FlatComparison {
+  HeadlessContext::Frame frame;
+  ImageRgb expected;
+  ErrorStats stats;
+};
+FlatComparison renderedAgainstFlatClosedForm(const Scene& scene);
 
 // Test fixture: records the validation count at SetUp and asserts it unchanged at TearDown.
 class GpuTest : public ::testing::Test {

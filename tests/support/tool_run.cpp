@@ -34,6 +34,19 @@ ToolRun runCommand(const std::string& commandLine) {
   return r;
 }
 
+std::string faultLayerEnv(int loseAtSubmit) {
+  const char* dir = std::getenv("LIGHTSHAFTS_FAULT_LAYER_DIR");
+  if (!dir || !fs::exists(fs::path(dir) / "VkLayer_lightshafts_fault.json")) return {};
+  return "VK_LAYER_PATH=" + std::string(dir) + ":/usr/share/vulkan/explicit_layer.d VK_INSTANCE_LAYERS=VK_LAYER_LIGHTSHAFTS_fault " +
+         "LIGHTSHAFTS_FAULT_LAYER=device_lost_at_submit=" + std::to_string(loseAtSubmit) + " ";
+}
+
+std::string withoutFaultLayerNotice(std::string out) {
+  const std::string notice = "[VK_LAYER_LIGHTSHAFTS_fault] simulating VK_ERROR_DEVICE_LOST from this submission on\n";
+  for (size_t p; (p = out.find(notice)) != std::string::npos;) out.erase(p, notice.size());
+  return out;
+}
+
 int lineCount(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';

@@ -21,4 +21,11 @@ ToolRun runTool(const std::string& tool, const std::string& args);
 
 int lineCount(const std::string& s);
 
+// VK_LAYER_LIGHTSHAFTS_fault (tests/fault_layer): the environment assignments that make a command
+// lose its device at the N-th queue submission, or "" when LIGHTSHAFTS_FAULT_LAYER_DIR does not
+// hold the layer (outside ctest); and a tool's output with the layer's own notice removed (it can
+// land in the middle of a progress line).
+std::string faultLayerEnv(int loseAtSubmit);
+std::string withoutFaultLayerNotice(std::string out);
+
 }  // namespace lightshafts::testing

@@ -137,20 +137,16 @@ TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
 // exit 1 with one line naming VK_ERROR_DEVICE_LOST, no screenshot, within a time bound.
 TEST_F(ViewCli, DeviceLossExits1WithOneLine) {
   SKIP_WITHOUT_XVFB();
-  const char* layer = std::getenv("LIGHTSHAFTS_FAULT_LAYER_DIR");
-  if (!layer) GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR is not set (run through ctest)";
+  const std::string faultEnv = lightshafts::testing::faultLayerEnv(1);
+  if (faultEnv.empty()) GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR does not hold the fault layer (run through ctest)";
   const std::string png = path("view.png");
   const std::string xvfb = "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800) + " -s '-screen 0 640x480x24' ";
   // The viewer's own exit status is echoed (xvfb-run's may report its clean-up instead).
-  const ToolRun r = run(xvfb + "sh -c 'VK_LAYER_PATH=" + std::string(layer) + ":/usr/share/vulkan/explicit_layer.d " +
-                        "VK_INSTANCE_LAYERS=VK_LAYER_LIGHTSHAFTS_fault LIGHTSHAFTS_FAULT_LAYER=device_lost_at_submit=1 timeout 300 " +
-                        (binDir() / "lightshafts-view").string() + " -q --screenshot " + png + " --frames 5" + kScene +
+  const ToolRun r = run(xvfb + "sh -c '" + faultEnv + "timeout 300 " + (binDir() / "lightshafts-view").string() + " -q --screenshot " + png + " --frames 5" + kScene +
                         "; echo viewer-exit=$?'");
   if (r.out.find("viewer-exit=3") != std::string::npos || r.out.find("Xvfb failed to start") != std::string::npos)
     GTEST_SKIP() << "no display: " << r.out;
-  std::string out = r.out.substr(0, r.out.find("viewer-exit="));
-  const std::string tag = "[VK_LAYER_LIGHTSHAFTS_fault] simulating VK_ERROR_DEVICE_LOST from this submission on\n";
-  for (size_t p; (p = out.find(tag)) != std::string::npos;) out.erase(p, tag.size());
+  const std::string out = lightshafts::testing::withoutFaultLayerNotice(r.out.substr(0, r.out.find("viewer-exit=")));
   EXPECT_NE(r.out.find("viewer-exit=1"), std::string::npos) << r.out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << r.out;
   EXPECT_EQ(out.rfind("lightshafts-view: ", 0), 0u) << r.out;
