@@ -8,6 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include "frame/frame_uniforms.h"
+#include "frame/host_images.h"
 #include "gpu/device.h"
 #include "gpu/requirements.h"
 #include "gpu/timer.h"
@@ -33,16 +35,6 @@ constexpr VkDeviceSize kVertexBudgetBytes = VkDeviceSize(256) << 20;
 constexpr uint32_t kHullTrianglesPerVolumeGuess = 6;
 constexpr uint32_t kTetTrianglesPerVolumeGuess = 48;
 
-glm::vec4 v4(const Vec3& v, double w) { return {float(v[0]), float(v[1]), float(v[2]), float(w)}; }
-
-Vec3 normalized(Vec3 v) {
-  const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  return {v[0] / l, v[1] / l, v[2] / l};
-}
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
 }  // namespace
 
 struct Renderer::Impl {
@@ -50,12 +42,9 @@ struct Renderer::Impl {
   gpu::VkFunctions fn;
   gpu::DeviceRef dev;
   VkPhysicalDeviceProperties props{};
+  VkQueueFamilyProperties queueFamily{};
   std::string deviceName;
   bool timestamps = false;
-
-  gpu::OwnedDescriptorSetLayout setLayout;
-  gpu::OwnedPipelineLayout pipelineLayout;
-  gpu::OwnedDescriptorPool pool;
   passes::PassContext passCtx;
 
   std::unique_ptr<passes::SurfacePass> surfacePass;
@@ -73,13 +62,9 @@ struct Renderer::Impl {
   struct Slot {
     gpu::Buffer uniforms;
     gpu::Buffer counters;
-    VkDescriptorSet set = VK_NULL_HANDLE;
-    uint64_t boundVersion = ~0ull;
     bool recorded = false;
     uint32_t capacity = 0;  // batches x triangles per batch, as recorded
     uint32_t batches = 1;
-    VkImageView boundDepth = VK_NULL_HANDLE;
-    VkImageLayout boundDepthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
     gpu::OwnedQueryPool statistics;  // shafts pass: vertex, clipping, fragment invocations
     bool statisticsRecorded = false;
     double cpuRecordMs = 0;
@@ -89,9 +74,9 @@ struct Renderer::Impl {
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
 
-  // Shared across slots (a frame's compute waits on the previous frame's reads, see record()).
+  // Shared across slots (each pass waits for the previous frame's uses of what it overwrites).
   std::shared_ptr<gpu::Buffer> surface, counts, vertices;
-  uint64_t version = 0;
+  uint64_t version = 0;  // changes whenever one of them is replaced (passes rewrite their descriptors)
   uint32_t gridN = 0;
   uint32_t capacity = 0;         // triangles per batch (the vertex buffer's size)
   uint32_t batches = 1;          // batches recorded per frame
@@ -124,20 +109,28 @@ struct Renderer::Impl {
   }
 
   void init();
+  void loadDevice();
+  void createSlots();
+  void createDepthPlaceholder();
   void applyScene(const Scene& s);
   void ensureVertexCapacity(uint32_t triangles);
   VkDeviceSize triangleBytes() const {  // one triangle of the current decomposition's vertices
     return 3 * (decomposition == Decomposition::Volumes ? sizeof(gpu::HullVertexGpu) : sizeof(gpu::ShaftVertexGpu));
   }
   void planBatches(const Slot& slot);
-  void writeUniforms(Slot& slot, uint32_t width, uint32_t height, const DepthTarget* depth) const;
-  void bindSlot(Slot& slot);
-  void bindDepth(Slot& slot, VkImageView view, VkImageLayout layout);
   void ensureVariants(bool depth);
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
+  passes::FrameBuffers prepareSlot(const FrameInputs& frame, const frame::HostImages& host);
+  void recordPlaceholderLayout(VkCommandBuffer cmd);
+  void recordCompute(VkCommandBuffer cmd, const passes::FrameBuffers& fb, bool conventional);
+  void recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target, bool conventional);
+  void recordComposite(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target);
+  void beginScope(VkCommandBuffer cmd, const FrameTarget& target) const;
+  void orderScopes(VkCommandBuffer cmd) const;
 };
 
-void Renderer::Impl::init() {
+// The host's device: functions, properties, and what the renderer requires of it.
+void Renderer::Impl::loadDevice() {
   if (const char* missing = fn.load(info.getInstanceProcAddr, info.instance, info.device))
     throw gpu::VulkanError(std::string("cannot load Vulkan function ") + missing, VK_ERROR_INITIALIZATION_FAILED);
   dev.fn = &fn;
@@ -162,51 +155,30 @@ void Renderer::Impl::init() {
   fn.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &qfCount, qf.data());
   if (info.queueFamilyIndex >= qfCount)
     throw gpu::VulkanError("queueFamilyIndex " + std::to_string(info.queueFamilyIndex) + " does not exist", VK_ERROR_INITIALIZATION_FAILED);
-  caps.queueFlags = qf[info.queueFamilyIndex].queueFlags;
+  queueFamily = qf[info.queueFamilyIndex];
+  caps.queueFlags = queueFamily.queueFlags;
   caps.maxPerStageStorageBuffers = props.limits.maxPerStageDescriptorStorageBuffers;
   if (const gpu::Missing m = gpu::missingRequirement(caps)) throw gpu::VulkanError("device " + deviceName + " " + m.what, m.result);
-  timestamps = qf[info.queueFamilyIndex].timestampValidBits > 0 && props.limits.timestampPeriod > 0;
+  if (info.depthFormat != VK_FORMAT_UNDEFINED) {
+    VkFormatProperties dfp;
+    fn.vkGetPhysicalDeviceFormatProperties(info.physicalDevice, info.depthFormat, &dfp);
+    if (!(dfp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT))
+      throw gpu::VulkanError("depth format " + std::to_string(int(info.depthFormat)) + " cannot be sampled on " + deviceName +
+                                 " (VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT)",
+                             VK_ERROR_FORMAT_NOT_SUPPORTED);
+  }
+  timestamps = queueFamily.timestampValidBits > 0 && props.limits.timestampPeriod > 0;
+  const VkDeviceSize budget = info.vertexBufferBytes ? info.vertexBufferBytes : kVertexBudgetBytes;
+  maxBatchBytes = std::min<VkDeviceSize>(budget, props.limits.maxStorageBufferRange);
+  maxStorageRange = props.limits.maxStorageBufferRange;
+  for (uint32_t h = 0; h < dev.memory.memoryHeapCount; ++h)
+    if (dev.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      deviceLocalHeap = std::max(deviceLocalHeap, dev.memory.memoryHeaps[h].size);
+}
 
-  // One binding set shared by the passes (interface.h bindings).
-  constexpr VkShaderStageFlags kAll = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-  VkDescriptorSetLayoutBinding b[6]{};
-  // The frame parameters are a read-only storage buffer, not a uniform buffer: lavapipe specialises
-  // big shaders on uniform-buffer values that reach a branch or a loop bound (an LLVM compile of
-  // 10-30 s for every new camera); storage-buffer loads it leaves alone (docs/architecture.md).
-  b[0] = {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, kAll, nullptr};
-  b[1] = {gpu::kBindingSurface, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, kAll, nullptr};
-  b[2] = {gpu::kBindingCounts, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  b[3] = {gpu::kBindingVertices, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr};
-  b[4] = {gpu::kBindingCounters, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  b[5] = {gpu::kBindingDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  lci.bindingCount = 6;
-  lci.pBindings = b;
-  VkDescriptorSetLayout sl;
-  gpu::check(fn.vkCreateDescriptorSetLayout(info.device, &lci, info.allocator, &sl), "vkCreateDescriptorSetLayout");
-  setLayout = gpu::OwnedDescriptorSetLayout(dev, sl);
-  const VkPushConstantRange batchRange{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::BatchPush)};
-  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  plci.setLayoutCount = 1;
-  plci.pSetLayouts = &sl;
-  plci.pushConstantRangeCount = 1;
-  plci.pPushConstantRanges = &batchRange;
-  VkPipelineLayout pl;
-  gpu::check(fn.vkCreatePipelineLayout(info.device, &plci, info.allocator, &pl), "vkCreatePipelineLayout");
-  pipelineLayout = gpu::OwnedPipelineLayout(dev, pl);
-
-  const uint32_t n = info.framesInFlight;
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * n},
-                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, n}};
-  VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pci.maxSets = n;
-  pci.poolSizeCount = 2;
-  pci.pPoolSizes = sizes;
-  VkDescriptorPool p;
-  gpu::check(fn.vkCreateDescriptorPool(info.device, &pci, info.allocator, &p), "vkCreateDescriptorPool");
-  pool = gpu::OwnedDescriptorPool(dev, p);
-
-  slots.resize(n);
+// Per frame slot: the frame parameters, the counters (indirect draws, totals) and the statistics query.
+void Renderer::Impl::createSlots() {
+  slots.resize(info.framesInFlight);
   for (Slot& s : slots) {
     s.uniforms = gpu::Buffer(dev, sizeof(gpu::FrameUniforms), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryKind::HostVisible,
                              "frame uniforms");
@@ -214,23 +186,21 @@ void Renderer::Impl::init() {
                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                              gpu::MemoryKind::HostVisible, "counters");
     std::memset(s.counters.mapped(), 0, sizeof(gpu::CountersGpu));
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = p;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &sl;
-    gpu::check(fn.vkAllocateDescriptorSets(info.device, &ai, &s.set), "vkAllocateDescriptorSets");
-    if (info.pipelineStatistics) {
-      VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-      qci.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
-      qci.queryCount = 1;
-      qci.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_VERTEX_SHADER_INVOCATIONS_BIT |
-                               VK_QUERY_PIPELINE_STATISTIC_CLIPPING_PRIMITIVES_BIT |
-                               VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
-      VkQueryPool qp;
-      gpu::check(fn.vkCreateQueryPool(info.device, &qci, info.allocator, &qp), "vkCreateQueryPool (pipeline statistics)");
-      s.statistics = gpu::OwnedQueryPool(dev, qp);
-    }
+    if (!info.pipelineStatistics) continue;
+    VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qci.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
+    qci.queryCount = 1;
+    qci.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_VERTEX_SHADER_INVOCATIONS_BIT |
+                             VK_QUERY_PIPELINE_STATISTIC_CLIPPING_PRIMITIVES_BIT |
+                             VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
+    VkQueryPool qp;
+    gpu::check(fn.vkCreateQueryPool(info.device, &qci, info.allocator, &qp), "vkCreateQueryPool (pipeline statistics)");
+    s.statistics = gpu::OwnedQueryPool(dev, qp);
   }
+}
+
+// The depth binding is always valid: without a host depth it samples a 1x1 placeholder (never read).
+void Renderer::Impl::createDepthPlaceholder() {
   dummyDepth = gpu::Image(dev, 1, 1, VK_FORMAT_R32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT,
                           "placeholder depth");
   VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
@@ -240,24 +210,15 @@ void Renderer::Impl::init() {
   VkSampler smp;
   gpu::check(fn.vkCreateSampler(info.device, &sci, info.allocator, &smp), "vkCreateSampler");
   depthSampler = gpu::OwnedSampler(dev, smp);
-  if (info.depthFormat != VK_FORMAT_UNDEFINED) {
-    VkFormatProperties dfp;
-    fn.vkGetPhysicalDeviceFormatProperties(info.physicalDevice, info.depthFormat, &dfp);
-    if (!(dfp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT))
-      throw gpu::VulkanError("depth format " + std::to_string(int(info.depthFormat)) + " cannot be sampled on " + deviceName +
-                                 " (VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT)",
-                             VK_ERROR_FORMAT_NOT_SUPPORTED);
-  }
-  if (timestamps) timer = gpu::GpuTimer(dev, n, props.limits.timestampPeriod, qf[info.queueFamilyIndex].timestampValidBits);
+}
 
-  passCtx = {&dev, info.pipelineCache, pl};
-  const VkDeviceSize budget = info.vertexBufferBytes ? info.vertexBufferBytes : kVertexBudgetBytes;
-  maxBatchBytes = std::min<VkDeviceSize>(budget, props.limits.maxStorageBufferRange);
-  maxStorageRange = props.limits.maxStorageBufferRange;
-  VkPhysicalDeviceMemoryProperties mp;
-  fn.vkGetPhysicalDeviceMemoryProperties(info.physicalDevice, &mp);
-  for (uint32_t h = 0; h < mp.memoryHeapCount; ++h)
-    if (mp.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) deviceLocalHeap = std::max(deviceLocalHeap, mp.memoryHeaps[h].size);
+void Renderer::Impl::init() {
+  loadDevice();
+  createSlots();
+  createDepthPlaceholder();
+  if (timestamps) timer = gpu::GpuTimer(dev, info.framesInFlight, props.limits.timestampPeriod, queueFamily.timestampValidBits);
+  // Each pass makes its own descriptor sets (one per slot) and pipeline layout (passes/bindings.h).
+  passCtx = {&dev, info.pipelineCache, info.framesInFlight};
   // Pipelines are built by the first setScene(): create() stays cheap for hosts that build
   // renderers up front.
 }
@@ -395,96 +356,6 @@ void Renderer::Impl::ensureVariants(bool depth) {
   }
 }
 
-void Renderer::Impl::writeUniforms(Slot& slot, uint32_t width, uint32_t height, const DepthTarget* depth) const {
-  gpu::FrameUniforms u{};
-  const Camera& cam = scene.camera;
-  const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1], cam.lookAt[2] - cam.position[2]});
-  const Vec3 r = normalized(cross(f, cam.up));
-  const Vec3 up = cross(r, f);
-  const double tanY = std::tan(0.5 * cam.fovYDeg * kPi / 180.0);
-  const double tanX = tanY * double(width) / double(height);
-  u.eye = v4(cam.position, tanX);
-  u.right = v4(r, tanY);
-  u.up = v4(up, scene.render.maxDistance);
-  u.forward = v4(f, gpu::kNearPlane);
-  const SurfaceModel model(scene);
-  u.toSun = v4(model.toSun(), model.sunRadiusInWater());
-  u.sunIrradiance = v4(scene.sun.irradiance, scene.water.ior);
-  Rgb c;
-  for (int k = 0; k < 3; ++k) c[k] = scene.water.absorption[k] + scene.water.scattering[k];
-  u.extinction = v4(c, std::min({c[0], c[1], c[2]}));
-  u.scattering = v4(scene.water.scattering, scene.water.phase == PhaseModel::Isotropic ? 0.0 : scene.water.g);
-  u.ambient = v4(scene.water.ambient, std::log(1.0 / scene.render.tolerance));
-  u.sky = v4(scene.sky.radiance, model.maxHeight());
-  u.viewport = {float(width), float(height), 1.0f / float(width), 1.0f / float(height)};
-  const Surface& sf = scene.surface;
-  u.surface = {float(sf.size), float(sf.center[0]), float(sf.center[1]), float(sf.size / double(sf.resolution - 1))};
-  const uint32_t waveCount = uint32_t(std::min<size_t>(sf.waves.size(), gpu::kMaxWaves));  // == size: limits() is tied to kMaxWaves
-  u.counts = {sf.resolution, waveCount, 2 * (sf.resolution - 1) * (sf.resolution - 1), capacity};
-  u.options = {std::max<uint32_t>(scene.render.segments, 1), scene.render.splitFoci ? 1u : 0u, 0u, 0u};
-  u.tuning = {float(scene.render.shapeTolerance), float(scene.render.focusTolerance), 0.0f, 0.0f};
-  if (depth) {
-    // Host depth d -> view depth z = b / (d - a) (renderer.h: DepthTarget).
-    const double n = depth->zNear, f = depth->zFar;
-    double a = f > 0.0 ? f / (f - n) : 1.0, b = f > 0.0 ? -f * n / (f - n) : -n;
-    if (depth->reversed) a = 1.0 - a, b = -b;
-    u.tuning.z = float(a);
-    u.tuning.w = float(b);
-    u.options.z = depth->reversed ? 2u : 1u;
-  }
-  for (uint32_t i = 0; i < waveCount; ++i) {
-    const Wave& w = sf.waves[i];
-    const double k = 2.0 * kPi / w.wavelength;
-    const double phase = w.phaseDeg * kPi / 180.0 + std::sqrt(kGravity * k) * sf.time;
-    // Reduce the phase so float keeps its precision for long animations.
-    u.waves[i] = {float(w.amplitude), float(k), float(w.directionDeg * kPi / 180.0), float(std::remainder(phase, 2.0 * kPi))};
-  }
-  std::memcpy(slot.uniforms.mapped(), &u, sizeof(u));
-}
-
-void Renderer::Impl::bindSlot(Slot& slot) {
-  if (slot.boundVersion == version) return;
-  VkDescriptorImageInfo ii{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  VkDescriptorBufferInfo bi[5] = {{slot.uniforms.handle(), 0, VK_WHOLE_SIZE},
-                                  {surface->handle(), 0, VK_WHOLE_SIZE},
-                                  {counts->handle(), 0, VK_WHOLE_SIZE},
-                                  {vertices->handle(), 0, VK_WHOLE_SIZE},
-                                  {slot.counters.handle(), 0, VK_WHOLE_SIZE}};
-  VkWriteDescriptorSet w[6]{};
-  for (uint32_t i = 0; i < 5; ++i) {
-    w[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w[i].dstSet = slot.set;
-    w[i].dstBinding = i;
-    w[i].descriptorCount = 1;
-    w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    w[i].pBufferInfo = &bi[i];
-  }
-  w[5] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w[5].dstSet = slot.set;
-  w[5].dstBinding = gpu::kBindingDepth;
-  w[5].descriptorCount = 1;
-  w[5].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[5].pImageInfo = &ii;
-  fn.vkUpdateDescriptorSets(info.device, 6, w, 0, nullptr);
-  slot.boundVersion = version;
-  slot.boundDepth = dummyDepth.view();
-  slot.boundDepthLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-}
-
-void Renderer::Impl::bindDepth(Slot& slot, VkImageView view, VkImageLayout layout) {
-  if (slot.boundDepth == view && slot.boundDepthLayout == layout) return;
-  VkDescriptorImageInfo ii{depthSampler.get(), view, layout};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = slot.set;
-  w.dstBinding = gpu::kBindingDepth;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w.pImageInfo = &ii;
-  fn.vkUpdateDescriptorSets(info.device, 1, &w, 0, nullptr);
-  slot.boundDepth = view;
-  slot.boundDepthLayout = layout;
-}
-
 // A lost device shows in the slot's last queries (the slot is idle by contract, so the read does not
 // wait): record() says so instead of recording into a device that will never run it.
 void Renderer::Impl::probeDevice(const Slot& slot) {
@@ -515,138 +386,101 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     throw gpu::VulkanError("frame slot " + std::to_string(frame.slot) + " is not below framesInFlight " + std::to_string(slots.size()),
                            VK_ERROR_INITIALIZATION_FAILED);
   probeDevice(slots[frame.slot]);
-  const FrameTarget& target = frame.color;
-  if (!target.image || !target.view || target.width == 0 || target.height == 0)
-    throw gpu::VulkanError("frame target has no image, view or extent", VK_ERROR_INITIALIZATION_FAILED);
-  const DepthTarget* depth = frame.depth;
-  VkImageLayout depthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  VkImageAspectFlags depthAspect = VK_IMAGE_ASPECT_DEPTH_BIT;
-  if (depth) {
-    if (info.depthFormat == VK_FORMAT_UNDEFINED)
-      throw gpu::VulkanError("frame.depth given but DeviceInfo::depthFormat is VK_FORMAT_UNDEFINED", VK_ERROR_INITIALIZATION_FAILED);
-    if (!depth->image || !depth->view) throw gpu::VulkanError("frame.depth has no image or view", VK_ERROR_INITIALIZATION_FAILED);
-    if (!(depth->zNear > 0.0f) || !(depth->zFar == 0.0f || depth->zFar > depth->zNear))
-      throw gpu::VulkanError("frame.depth: need zNear > 0 and zFar > zNear (or 0 for an infinite far plane)",
-                             VK_ERROR_INITIALIZATION_FAILED);
-    const bool stencil = info.depthFormat == VK_FORMAT_D24_UNORM_S8_UINT || info.depthFormat == VK_FORMAT_D32_SFLOAT_S8_UINT ||
-                         info.depthFormat == VK_FORMAT_D16_UNORM_S8_UINT;
-    if (stencil) depthAspect |= VK_IMAGE_ASPECT_STENCIL_BIT;
-    switch (depth->layout) {
-      case VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL:
-        depthLayout = VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL;
-        break;
-      case VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL:
-        depthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
-        break;
-      case VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL:
-      case VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL:
-      case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL:
-      case VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL:
-        depthLayout = depth->layout;
-        break;
-      default:
-        throw gpu::VulkanError("frame.depth.layout " + std::to_string(int(depth->layout)) +
-                                   " cannot be sampled (renderer.h: DepthTarget lists the layouts)",
-                               VK_ERROR_INITIALIZATION_FAILED);
-    }
-  }
+  const frame::HostImages host(frame.color, frame.depth, info.depthFormat);  // checks the targets
   const auto cpuStart = std::chrono::steady_clock::now();
   ++frameCounter;
   collectRetired();
   Slot& slot = slots[frame.slot];
-  planBatches(slot);
-  slot.sceneVersion = sceneVersion;
-  ensureVariants(depth != nullptr);
-  writeUniforms(slot, target.width, target.height, depth);
-  bindSlot(slot);
-  if (depth) bindDepth(slot, depth->view, depthLayout);
-  else bindDepth(slot, dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-  slot.recorded = true;
-  slot.capacity = capacity * batches;
-  slot.batches = batches;
+  const passes::FrameBuffers fb = prepareSlot(frame, host);
   // Conventional method (passes/conventional_pass.h): the CPU builds the projected tetrahedra here,
   // at record time; only its draw replaces the surface, decomposition and shafts passes below.
   const bool conventional = scene.render.method == Method::Conventional;
   slot.conventional = conventional;
-  if (conventional) conventionalPass->prepare(scene, frame.slot, target.width, target.height);
+  if (conventional) conventionalPass->prepare(scene, frame.slot, frame.color.width, frame.color.height);
+
+  if (timestamps) {
+    timer.reset(cmd, frame.slot);
+    timer.begin(cmd, frame.slot, gpu::GpuTimer::Frame);
+  }
+  recordPlaceholderLayout(cmd);
+  recordCompute(cmd, fb, conventional);
+  host.acquire(dev, cmd);
+  if (slot.statistics) fn.vkCmdResetQueryPool(cmd, slot.statistics.get(), 0, 1);
+  recordBatches(cmd, fb, frame.color, conventional);
+  recordComposite(cmd, fb, frame.color);
+  // Give the host its images back in the layouts it gave them, ordered before its next use.
+  host.release(dev, cmd);
+  if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Frame);
+  slot.cpuRecordMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
+}
+
+// The slot's plan (capacity, batches), pipelines for this frame's inputs, frame parameters, and every
+// pass's descriptors pointed at this frame's buffers and depth.
+passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const frame::HostImages& host) {
+  Slot& slot = slots[frame.slot];
+  planBatches(slot);
+  slot.sceneVersion = sceneVersion;
+  ensureVariants(frame.depth != nullptr);
+  const gpu::FrameUniforms u = frame::makeFrameUniforms(scene, frame.color.width, frame.color.height, frame.depth, capacity);
+  std::memcpy(slot.uniforms.mapped(), &u, sizeof(u));
+  passes::FrameResources res;
+  res.frame = slot.uniforms.handle();
+  res.surface = surface->handle();
+  res.counts = counts->handle();
+  res.vertices = vertices->handle();
+  res.counters = slot.counters.handle();
+  res.version = version;
+  res.depth = frame.depth ? VkDescriptorImageInfo{depthSampler.get(), frame.depth->view, host.depthReadLayout()}
+                          : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  surfacePass->updateBindings(frame.slot, res);
+  decomposePass->updateBindings(frame.slot, res);
+  shaftsPass->updateBindings(frame.slot, res);
+  compositePass->updateBindings(frame.slot, res);
+  slot.recorded = true;
+  slot.capacity = capacity * batches;
+  slot.batches = batches;
 
   passes::FrameBuffers fb;
-  fb.set = slot.set;
+  fb.slot = frame.slot;
   fb.surface = surface->handle();
   fb.counts = counts->handle();
   fb.vertices = vertices->handle();
   fb.counters = slot.counters.handle();
   fb.gridVertices = gridN * gridN;
   fb.volumes = 2 * (gridN - 1) * (gridN - 1);
+  return fb;
+}
 
-  if (timestamps) {
-    timer.reset(cmd, frame.slot);
-    timer.begin(cmd, frame.slot, gpu::GpuTimer::Frame);
-  }
-  // The previous frame's draws read the shared buffers this frame's compute passes overwrite.
-  VkMemoryBarrier2 war{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  war.srcStageMask = VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT |
-                     VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-  war.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-  war.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-  war.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.memoryBarrierCount = 1;
-  dep.pMemoryBarriers = &war;
-  fn.vkCmdPipelineBarrier2(cmd, &dep);
-  if (!dummyDepthReady) {  // once: the placeholder's layout for sampling (never read)
-    VkImageMemoryBarrier2 ib{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-    ib.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    ib.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
-    ib.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    ib.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    ib.image = dummyDepth.handle();
-    ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
-    dummyDepthReady = true;
-  }
+void Renderer::Impl::recordPlaceholderLayout(VkCommandBuffer cmd) {
+  if (dummyDepthReady) return;  // once: the placeholder's layout for sampling (never read)
+  VkImageMemoryBarrier2 ib{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+  ib.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+  ib.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+  ib.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  ib.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+  ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  ib.image = dummyDepth.handle();
+  ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
+  dummyDepthReady = true;
+}
 
-  if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Surface);
+// Surface, count, scan and the first batch's emit (each pass orders its own writes).
+void Renderer::Impl::recordCompute(VkCommandBuffer cmd, const passes::FrameBuffers& fb, bool conventional) {
+  if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Surface);
   if (!conventional) surfacePass->record(cmd, fb);
   if (timestamps) {
-    timer.end(cmd, frame.slot, gpu::GpuTimer::Surface);
-    timer.begin(cmd, frame.slot, gpu::GpuTimer::Decomposition);
+    timer.end(cmd, fb.slot, gpu::GpuTimer::Surface);
+    timer.begin(cmd, fb.slot, gpu::GpuTimer::Decomposition);
   }
   if (!conventional) {
     decomposePass->recordCountAndScan(cmd, fb);
     decomposePass->recordEmit(cmd, fb, 0, capacity);
   }
-  if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Decomposition);
+  if (timestamps) timer.end(cmd, fb.slot, gpu::GpuTimer::Decomposition);
+}
 
-  // Host colour target: its layout -> COLOR_ATTACHMENT_OPTIMAL, and back afterwards.
-  VkImageMemoryBarrier2 toAttachment{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  toAttachment.srcStageMask = target.lastStage;
-  toAttachment.srcAccessMask = target.lastAccess;
-  toAttachment.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-  toAttachment.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-  toAttachment.oldLayout = target.layout;
-  toAttachment.newLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  toAttachment.srcQueueFamilyIndex = toAttachment.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  toAttachment.image = target.image;
-  toAttachment.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  // Host depth: its last writes -> fragment-shader reads (and to a read-only layout if needed).
-  VkImageMemoryBarrier2 depthIn{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  if (depth) {
-    depthIn.srcStageMask = depth->lastStage;
-    depthIn.srcAccessMask = depth->lastAccess;
-    depthIn.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    depthIn.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
-    depthIn.oldLayout = depth->layout;
-    depthIn.newLayout = depthLayout;
-    depthIn.srcQueueFamilyIndex = depthIn.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    depthIn.image = depth->image;
-    depthIn.subresourceRange = {depthAspect, 0, 1, 0, 1};
-  }
-  const VkImageMemoryBarrier2 inBarriers[2] = {toAttachment, depthIn};
-  gpu::cmdBarriers(dev, cmd, nullptr, 0, inBarriers, depth ? 2 : 1);
-  if (slot.statistics) fn.vkCmdResetQueryPool(cmd, slot.statistics.get(), 0, 1);
-
+void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target) const {
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
   color.imageView = target.view;
   color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -659,85 +493,59 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   ri.pColorAttachments = &color;
   const VkViewport vp{0, 0, float(target.width), float(target.height), 0, 1};
   const VkRect2D sc{{0, 0}, {target.width, target.height}};
-  auto beginScope = [&] {
-    fn.vkCmdBeginRendering(cmd, &ri);
-    fn.vkCmdSetViewport(cmd, 0, 1, &vp);
-    fn.vkCmdSetScissor(cmd, 0, 1, &sc);
-  };
-  // Additive blends of one rendering scope before the next scope's (a new render pass instance).
-  VkMemoryBarrier2 blendsAcrossScopes{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  blendsAcrossScopes.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-  blendsAcrossScopes.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-  blendsAcrossScopes.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-  blendsAcrossScopes.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-  auto memoryBarriers = [&](const VkMemoryBarrier2* b, uint32_t n) {
-    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    d.memoryBarrierCount = n;
-    d.pMemoryBarriers = b;
-    fn.vkCmdPipelineBarrier2(cmd, &d);
-  };
-  // Batches: batch 0 was emitted above; each further batch waits for the previous draw's reads of
-  // the vertex buffer, is emitted, and drawn in a rendering scope of its own (additive, so the
-  // order of the scopes is the order of the slots: the image stays reproducible). With more than
-  // one batch the raster scope includes the later batches' emit dispatches.
-  if (timestamps) timer.begin(cmd, frame.slot, gpu::GpuTimer::Raster);
+  fn.vkCmdBeginRendering(cmd, &ri);
+  fn.vkCmdSetViewport(cmd, 0, 1, &vp);
+  fn.vkCmdSetScissor(cmd, 0, 1, &sc);
+}
+
+// Additive blends of one rendering scope before the next scope's (a new render pass instance).
+void Renderer::Impl::orderScopes(VkCommandBuffer cmd) const {
+  VkMemoryBarrier2 b{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+  b.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+  b.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+  b.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+  b.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+  VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  d.memoryBarrierCount = 1;
+  d.pMemoryBarriers = &b;
+  fn.vkCmdPipelineBarrier2(cmd, &d);
+}
+
+// Batches: batch 0 was emitted by recordCompute; each further batch is emitted (the decomposition
+// pass waits for the previous draw's reads of the vertex buffer) and drawn in a rendering scope of
+// its own (additive, so the order of the scopes is the order of the slots: the image stays
+// reproducible). With more than one batch the raster scope includes the later batches' emits.
+void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target,
+                                   bool conventional) {
+  Slot& slot = slots[fb.slot];
+  if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Raster);
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
   for (uint32_t b = 0; b < (conventional ? 1 : batches); ++b) {
     if (b > 0) {
-      VkMemoryBarrier2 between[2] = {blendsAcrossScopes, blendsAcrossScopes};
-      between[0].srcStageMask = VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT;  // WAR on the vertex buffer
-      between[0].srcAccessMask = VK_ACCESS_2_NONE;
-      between[0].dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-      between[0].dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-      memoryBarriers(between, 2);
+      orderScopes(cmd);
       decomposePass->recordEmit(cmd, fb, b, capacity);
     }
-    beginScope();
-    if (conventional) conventionalPass->record(cmd, frame.slot);
+    beginScope(cmd, target);
+    if (conventional) conventionalPass->record(cmd, fb.slot);
     else shaftsPass->record(cmd, fb, b);
     fn.vkCmdEndRendering(cmd);
   }
   if (slot.statistics) fn.vkCmdEndQuery(cmd, slot.statistics.get(), 0);
   slot.statisticsRecorded = bool(slot.statistics);
-  if (timestamps) {
-    timer.end(cmd, frame.slot, gpu::GpuTimer::Raster);
-    timer.begin(cmd, frame.slot, gpu::GpuTimer::Composite);
-  }
+  if (timestamps) timer.end(cmd, fb.slot, gpu::GpuTimer::Raster);
+}
+
+// Ambient in-scatter and the surface term, in a scope after the shafts' (specialised away when the
+// scene has neither, and in the crossing-count mode).
+void Renderer::Impl::recordComposite(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target) {
+  if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Composite);
   if (shading != gpu::kShadingCount && (compositePass->variant().ambient || compositePass->variant().surfaceTerm)) {
-    memoryBarriers(&blendsAcrossScopes, 1);
-    beginScope();
+    orderScopes(cmd);
+    beginScope(cmd, target);
     compositePass->record(cmd, fb);
     fn.vkCmdEndRendering(cmd);
   }
-  if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Composite);
-
-  // Give the host its images back in the layouts it gave them, ordered before its next use (the
-  // stages/accesses it named as last).
-  VkImageMemoryBarrier2 outBarriers[2];
-  uint32_t outCount = 0;
-  if (target.layout != VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL && target.layout != VK_IMAGE_LAYOUT_UNDEFINED) {
-    VkImageMemoryBarrier2 back = toAttachment;
-    back.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    back.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    back.dstStageMask = target.lastStage;
-    back.dstAccessMask = target.lastAccess;
-    back.oldLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    back.newLayout = target.layout;
-    outBarriers[outCount++] = back;
-  }
-  if (depth && depthLayout != depth->layout) {
-    VkImageMemoryBarrier2 back = depthIn;
-    back.srcStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    back.srcAccessMask = VK_ACCESS_2_NONE;  // reads only: an execution dependency suffices
-    back.dstStageMask = depth->lastStage;
-    back.dstAccessMask = depth->lastAccess;
-    back.oldLayout = depthLayout;
-    back.newLayout = depth->layout;
-    outBarriers[outCount++] = back;
-  }
-  if (outCount) gpu::cmdBarriers(dev, cmd, nullptr, 0, outBarriers, outCount);
-  if (timestamps) timer.end(cmd, frame.slot, gpu::GpuTimer::Frame);
-  slot.cpuRecordMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
+  if (timestamps) timer.end(cmd, fb.slot, gpu::GpuTimer::Composite);
 }
 
 // ---- public API -------------------------------------------------------------------------------

@@ -19,10 +19,12 @@ class CompositePass {
   CompositePass(const PassContext& ctx, VkFormat colorFormat, const CompositeVariant& variant);
   void record(VkCommandBuffer cmd, const FrameBuffers& fb) const;
   const CompositeVariant& variant() const { return variant_; }
+  void updateBindings(uint32_t slot, const FrameResources& res) { bindings_.update(slot, res); }
 
  private:
   PassContext ctx_;
   CompositeVariant variant_;
+  PassBindings bindings_;
   gpu::OwnedPipeline pipeline_;
 };
 

@@ -218,7 +218,6 @@ class Builder {
       projected(t, st);
       return;
     }
-    ++st.clipped;
     clipAndDraw(t, st);
   }
 
@@ -227,6 +226,9 @@ class Builder {
   // interpolation stays on screen), then the convex remainder is split into tetrahedra by a fan
   // from one vertex over its faces, each drawn as projected tetrahedra.
   void clipAndDraw(const TetVertex (&t)[4], ConventionalStats& st) {
+    // The conventional method's own band (CPU, double): it clips only tetrahedra that cross the
+    // near plane, and shares no clip with a GPU path, so it need not equal kTetClipGuard (the GPU
+    // tetrahedra path's band, 1.25) or kTrimGuard; 5% keeps the silhouette interpolation on screen.
     constexpr double kGuard = 1.05;
     pool_.assign(t, t + 4);
     faces_ = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
@@ -435,7 +437,7 @@ void ConventionalPass::checkScene(const Scene& scene) {
 }
 
 ConventionalPass::ConventionalPass(const PassContext& ctx, VkFormat colorFormat, uint32_t slots)
-    : ctx_(ctx), slots_(slots) {
+    : ctx_(ctx), bindings_(*ctx.dev, {}, slots), slots_(slots) {
   gpu::GraphicsPipelineDesc d;
   d.vertexSpirv = kConventionalVertSpv;
   d.fragmentSpirv = kConventionalFragSpv;
@@ -443,7 +445,7 @@ ConventionalPass::ConventionalPass(const PassContext& ctx, VkFormat colorFormat,
   d.vertexBindings = {{0, sizeof(gpu::ConventionalVertexGpu), VK_VERTEX_INPUT_RATE_VERTEX}};
   d.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32A32_SFLOAT, uint32_t(offsetof(gpu::ConventionalVertexGpu, clip))},
                         {1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, uint32_t(offsetof(gpu::ConventionalVertexGpu, color))}};
-  pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);
+  pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }
 
 void ConventionalPass::prepare(const Scene& scene, uint32_t slotIndex, uint32_t width, uint32_t height) {

@@ -20,7 +20,6 @@ struct ConventionalStats {
   uint32_t volumesKept = 0;  // volumes that drew at least one tetrahedron
   uint32_t tetrahedra = 0;   // tetrahedra drawn (after culling and near-plane clipping)
   uint32_t triangles = 0;    // screen triangles drawn
-  uint32_t clipped = 0;      // tetrahedra that crossed the near plane and were clipped
 };
 
 // Draws of one frame: index values stay below 2^24 (the limit without fullDrawIndexUint32), each
@@ -51,6 +50,7 @@ class ConventionalPass {
     ConventionalStats stats;
   };
   PassContext ctx_;
+  PassBindings bindings_;  // none: vertex input only (an empty pipeline layout)
   gpu::OwnedPipeline pipeline_;
   std::vector<Slot> slots_;
   std::vector<gpu::ConventionalVertexGpu> vertexScratch_;  // reused across frames

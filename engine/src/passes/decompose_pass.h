@@ -14,11 +14,16 @@ namespace lightshafts::passes {
 class DecomposePass {
  public:
   DecomposePass(const PassContext& ctx, Decomposition decomposition);
+  void updateBindings(uint32_t slot, const FrameResources& res) { bindings_.update(slot, res); }
   void recordCountAndScan(VkCommandBuffer cmd, const FrameBuffers& fb) const;
+  // Waits for the previous draw's reads of the vertex buffer (the previous batch's, or the previous
+  // frame's), then writes batch `batch` into it.
   void recordEmit(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch, uint32_t batchCapacity) const;
 
  private:
+  void dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const FrameBuffers& fb, uint32_t windowBegin, uint32_t windowEnd) const;
   PassContext ctx_;
+  PassBindings bindings_;
   gpu::OwnedPipeline count_, scan_, emit_;
 };
 

@@ -1,21 +1,26 @@
-// What every pass is given: the device, the pipeline cache, and the frame's shared binding set.
-// Each pass owns its pipelines and records its dispatches and draws; the barriers between passes
-// are recorded by Renderer::Impl::recordFrame, which orders the whole frame (docs/architecture.md).
+// What every pass is given, and what a frame's passes read and write. Each pass owns its pipelines,
+// declares the bindings its shaders use (passes/bindings.h: its own set layout, pipeline layout and
+// descriptor sets), and records its dispatches and draws with the barriers that order its own
+// writes: before them (against the previous frame's uses of the same buffers) and after them (for
+// the passes that read them). The renderer orchestrates: it makes the frame's buffers, points every
+// pass's descriptors at them, and orders the rendering scopes and the host's images
+// (Renderer::Impl::recordFrame, docs/architecture.md).
 #pragma once
 
 #include "gpu/device.h"
 #include "gpu/pipelines.h"
+#include "passes/bindings.h"
 
 namespace lightshafts::passes {
 
 struct PassContext {
   const gpu::DeviceRef* dev = nullptr;
   VkPipelineCache cache = VK_NULL_HANDLE;
-  VkPipelineLayout layout = VK_NULL_HANDLE;  // set 0 = the frame bindings of shaders/shared/interface.h
+  uint32_t slots = 1;  // frames in flight: one descriptor set per slot and pass
 };
 
 struct FrameBuffers {  // what a frame's passes read and write (owned by the renderer)
-  VkDescriptorSet set = VK_NULL_HANDLE;
+  uint32_t slot = 0;
   VkBuffer surface = VK_NULL_HANDLE;
   VkBuffer counts = VK_NULL_HANDLE;
   VkBuffer vertices = VK_NULL_HANDLE;
@@ -23,15 +28,5 @@ struct FrameBuffers {  // what a frame's passes read and write (owned by the ren
   uint32_t gridVertices = 0;
   uint32_t volumes = 0;
 };
-
-inline void bindCompute(const PassContext& ctx, VkCommandBuffer cmd, VkPipeline p, VkDescriptorSet set) {
-  ctx.dev->fn->vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p);
-  ctx.dev->fn->vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, ctx.layout, 0, 1, &set, 0, nullptr);
-}
-
-inline void bindGraphics(const PassContext& ctx, VkCommandBuffer cmd, VkPipeline p, VkDescriptorSet set) {
-  ctx.dev->fn->vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
-  ctx.dev->fn->vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ctx.layout, 0, 1, &set, 0, nullptr);
-}
 
 }  // namespace lightshafts::passes

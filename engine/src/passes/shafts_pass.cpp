@@ -11,8 +11,19 @@
 
 namespace lightshafts::passes {
 
+namespace {
+// The vertex stage pulls the sub-volume vertices; the fragment stage reads the frame, the volume's
+// corners from the surface (volume.glsl) and the host's depth (depth.glsl).
+constexpr BindingUse kBindings[] = {
+    {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingSurface, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingVertices, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT},
+    {gpu::kBindingDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+};
+}  // namespace
+
 ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const ShaftsVariant& variant)
-    : ctx_(ctx), variant_(variant) {
+    : ctx_(ctx), variant_(variant), bindings_(*ctx.dev, kBindings, ctx.slots) {
   gpu::GraphicsPipelineDesc d;
   const bool volumes = variant.decomposition == 0;
   if (volumes) {
@@ -27,11 +38,12 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
                     {gpu::kSpecTrivial, variant.shading},
                     {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
   d.colorFormat = colorFormat;
-  pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, ctx.layout, d);
+  pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }
 
 void ShaftsPass::record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch) const {
-  bindGraphics(ctx_, cmd, pipeline_.get(), fb.set);
+  ctx_.dev->fn->vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_.get());
+  bindings_.bind(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fb.slot);
   const VkDeviceSize offset = offsetof(gpu::CountersGpu, draws) + VkDeviceSize(batch) * sizeof(gpu::uvec4);
   ctx_.dev->fn->vkCmdDrawIndirect(cmd, fb.counters, offset, 1, sizeof(VkDrawIndirectCommand));
 }

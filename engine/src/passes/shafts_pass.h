@@ -23,10 +23,12 @@ class ShaftsPass {
   // Draws batch `batch` (its indirect arguments in the counters buffer).
   void record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch) const;
   const ShaftsVariant& variant() const { return variant_; }
+  void updateBindings(uint32_t slot, const FrameResources& res) { bindings_.update(slot, res); }
 
  private:
   PassContext ctx_;
   ShaftsVariant variant_;
+  PassBindings bindings_;
   gpu::OwnedPipeline pipeline_;
 };
 

@@ -6,16 +6,33 @@
 
 namespace lightshafts::passes {
 
+namespace {
+constexpr BindingUse kBindings[] = {
+    {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+    {gpu::kBindingSurface, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+};
+}  // namespace
+
 SurfacePass::SurfacePass(const PassContext& ctx)
-    : ctx_(ctx), pipeline_(gpu::createComputePipeline(*ctx.dev, ctx.cache, ctx.layout, kSurfaceCompSpv, {})) {}
+    : ctx_(ctx),
+      bindings_(*ctx.dev, kBindings, ctx.slots),
+      pipeline_(gpu::createComputePipeline(*ctx.dev, ctx.cache, bindings_.layout(), kSurfaceCompSpv, {})) {}
 
 void SurfacePass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
-  bindCompute(ctx_, cmd, pipeline_.get(), fb.set);
-  ctx_.dev->fn->vkCmdDispatch(cmd, (fb.gridVertices + gpu::kSurfaceGroupSize - 1) / gpu::kSurfaceGroupSize, 1, 1);
-  const VkBufferMemoryBarrier2 b = gpu::bufferBarrier(
+  const auto& fn = *ctx_.dev->fn;
+  // The previous frame's decomposition (compute) and shafts (fragment) read the surface this
+  // dispatch overwrites, and its own surface pass wrote it.
+  const VkBufferMemoryBarrier2 before = gpu::bufferBarrier(
+      fb.surface, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+  gpu::cmdBarriers(*ctx_.dev, cmd, &before, 1);
+  fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
+  bindings_.bind(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, fb.slot);
+  fn.vkCmdDispatch(cmd, (fb.gridVertices + gpu::kSurfaceGroupSize - 1) / gpu::kSurfaceGroupSize, 1, 1);
+  const VkBufferMemoryBarrier2 after = gpu::bufferBarrier(
       fb.surface, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
-  gpu::cmdBarriers(*ctx_.dev, cmd, &b, 1);
+  gpu::cmdBarriers(*ctx_.dev, cmd, &after, 1);
 }
 
 }  // namespace lightshafts::passes

@@ -1,0 +1,62 @@
+// A pass's own descriptors: each pass declares the bindings of shaders/shared/interface.h its
+// shaders use (binding, type, stages), and PassBindings builds from that declaration the pass's
+// set layout, pipeline layout, a pool and one descriptor set per frame slot, and writes each
+// declared binding by its number from the frame's resources. The renderer never writes a pass's
+// descriptors by position, so renumbering a kBinding* changes nothing here (docs/architecture.md).
+#pragma once
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "gpu/device.h"
+
+namespace lightshafts::passes {
+
+struct BindingUse {
+  uint32_t binding;  // gpu::kBinding*
+  VkDescriptorType type;
+  VkShaderStageFlags stages;
+};
+
+// What the frame's bindings point at in one slot, by binding number (interface.h). `version`
+// changes whenever a buffer is replaced (a handle value can be reused after a destroy).
+struct FrameResources {
+  VkBuffer frame = VK_NULL_HANDLE;     // kBindingFrame (per slot)
+  VkBuffer surface = VK_NULL_HANDLE;   // kBindingSurface
+  VkBuffer counts = VK_NULL_HANDLE;    // kBindingCounts
+  VkBuffer vertices = VK_NULL_HANDLE;  // kBindingVertices
+  VkBuffer counters = VK_NULL_HANDLE;  // kBindingCounters (per slot)
+  uint64_t version = 0;
+  VkDescriptorImageInfo depth{};       // kBindingDepth: the host's depth or the placeholder
+};
+
+class PassBindings {
+ public:
+  PassBindings() = default;
+  PassBindings(const gpu::DeviceRef& dev, std::span<const BindingUse> uses, uint32_t slots,
+               std::optional<VkPushConstantRange> push = std::nullopt);
+
+  VkPipelineLayout layout() const { return pipelineLayout_.get(); }
+  VkDescriptorSet set(uint32_t slot) const { return slots_[slot].set; }
+  // Points the slot's set at `res`; writes only what changed since the slot's last update (the
+  // slot must not be in flight).
+  void update(uint32_t slot, const FrameResources& res);
+  void bind(VkCommandBuffer cmd, VkPipelineBindPoint point, uint32_t slot) const;
+
+ private:
+  struct Slot {
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    uint64_t buffersVersion = ~0ull;
+    VkImageView depthView = VK_NULL_HANDLE;
+    VkImageLayout depthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  };
+  const gpu::DeviceRef* dev_ = nullptr;
+  std::vector<BindingUse> uses_;
+  gpu::OwnedDescriptorSetLayout setLayout_;
+  gpu::OwnedPipelineLayout pipelineLayout_;
+  gpu::OwnedDescriptorPool pool_;
+  std::vector<Slot> slots_;
+};
+
+}  // namespace lightshafts::passes
