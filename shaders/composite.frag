@@ -17,11 +17,11 @@ float surfaceGap(vec3 e, vec3 v, float l) {  // > 0 above the surface
 
 // Distance to the first crossing of the height field along the ray, or -1 within maxL.
 float surfaceHit(vec3 e, vec3 v, float maxL) {
-  float amp = frame.sky.w;
+  float amp = frame.maxWaveHeight;
   float lo = 0.0, hi = maxL;
   if (v.z > 0.0) {
     lo = max(0.0, (-amp - e.z) / v.z);
-    hi = min(maxL, (amp - e.z) / v.z + 1e-4);
+    hi = min(maxL, (amp - e.z) / v.z + kSurfaceSearchSlack);
   } else {
     if (e.z < -amp || amp == 0.0) return -1.0;
     if (v.z < 0.0) hi = min(maxL, (-amp - e.z) / v.z);
@@ -48,9 +48,9 @@ float surfaceHit(vec3 e, vec3 v, float maxL) {
 void main() {
   vec3 d = pixelRay(gl_FragCoord.xy);
   vec3 v = normalize(d);
-  vec3 e = frame.eye.xyz;
-  float maxL = min(frame.up.w, hostViewDepth(gl_FragCoord.xy) * length(d));  // host geometry ends the ray
-  vec3 c = frame.extinction.rgb, b = frame.scattering.rgb;
+  vec3 e = frame.eye;
+  float maxL = min(frame.maxDistance, hostViewDepth(gl_FragCoord.xy) * length(d));  // host geometry ends the ray
+  vec3 c = frame.extinction, b = frame.scattering;
   float hit = kHasSurfaceTerm ? surfaceHit(e, v, maxL) : -1.0;
   float L = hit >= 0.0 ? hit : maxL;
   vec3 radiance = vec3(0.0);
@@ -61,12 +61,12 @@ void main() {
     vec3 q = e + hit * v;
     vec3 n = waveNormal(q.xy);
     float cosI = abs(dot(v, n));
-    float ior = frame.sunIrradiance.w;
+    float ior = frame.ior;
     float sinT2 = ior * ior * (1.0 - cosI * cosI);
     float T = 0.0;
     if (sinT2 < 1.0) T = fresnelTransmittance(cosI, sqrt(1.0 - sinT2), ior, 1.0);
-    vec3 deep = b * frame.ambient.rgb / c;
-    vec3 iq = T * ior * ior * frame.sky.rgb + (1.0 - T) * deep;
+    vec3 deep = b * frame.ambient / c;
+    vec3 iq = T * ior * ior * frame.sky + (1.0 - T) * deep;
     radiance += iq * exp(-c * L);
   }
   outColor = vec4(radiance, 0.0);

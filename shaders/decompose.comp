@@ -27,9 +27,11 @@ layout(std430, set = 0, binding = kBindingCounts) buffer CountsBuf { uint counts
 layout(std430, set = 0, binding = kBindingVertices) writeonly buffer VertexBuf { ShaftVertexGpu outVerts[]; };
 layout(push_constant) uniform BatchBlock { BatchPush batch; };
 
+#include "volume_range.glsl"
+
 // Automatic splitting along the rays (see main): the tolerance on the spread of the refraction
 // vectors over one piece relative to the triangle's size, and a cap on pieces per interval.
-// (render.shape_tolerance and render.focus_tolerance arrive in frame.tuning)
+// (render.shape_tolerance and render.focus_tolerance arrive in frame.shapeTolerance and frame.focusTolerance)
 const uint kMaxAutoPieces = 48u;
 
 uint gVolume;
@@ -53,10 +55,9 @@ mat3 tetG;
 
 float faceScale[kMaxFaces];
 
-// Regions smaller than this fraction of a pixel are dropped: they are slivers of rounding (faces
+// Regions smaller than kMinRegionPixels of a pixel are dropped: they are slivers of rounding (faces
 // sharing an edge, faces seen edge-on) and would hold no pixel centre anyway in all but rare cases.
-const float kMinRegionPixels = 1e-3;
-float pixelArea() { return 4.0 * frame.eye.w * frame.right.w * frame.viewport.z * frame.viewport.w; }
+float pixelArea() { return 4.0 * frame.tanHalfFovX * frame.tanHalfFovY * frame.invViewport.x * frame.invViewport.y; }
 
 vec3 coordAt(vec3 x) { return tetC0 + tetG * (x - tetP0); }
 
@@ -73,7 +74,7 @@ void emitVertex(uint slot, vec2 q, int front, int back, bool eyeEntry) {
   }
   float lout = facePlane[back] / dot(faceNormal[back], dir);
   v.exit = vec4(coordAt(lout * dir) / lout, 1.0 / lout);
-  v.ndc = vec2(q.x / frame.eye.w, -q.y / frame.right.w);
+  v.ndc = vec2(q.x / frame.tanHalfFovX, -q.y / frame.tanHalfFovY);
   v.volume = gVolume;
   v.flags = eyeEntry ? kFlagEyeEntry : 0u;
   outVerts[slot - 3u * batch.windowBegin] = v;
@@ -131,7 +132,7 @@ int clipConvex(vec2 subject[kMaxPoly], int ns, vec2 clip[kMaxPoly], int nc, out 
 // them), so regions fan into fewer triangles. Collinear vertices stay: removing them by a
 // distance tolerance can cut real corners, and they only add empty triangles.
 int simplifyPolygon(inout vec2 poly[kMaxPoly], int n, float scale) {
-  float tol = 1e-6 * scale;
+  float tol = kPolygonMergeTolerance * scale;
   vec2 outp[kMaxPoly];
   int m = 0;
   for (int i = 0; i < n; ++i) {
@@ -143,10 +144,10 @@ int simplifyPolygon(inout vec2 poly[kMaxPoly], int n, float scale) {
 }
 
 // Half-spaces dot(p.xyz, x) + p.w >= 0 in view space: 0 near plane, 1-4 the frustum's sides
-// widened by a guard band of 25%.
+// widened by the guard band kTetClipGuard.
 vec4 clipPlane(int i) {
-  float gx = 1.25 * frame.eye.w, gy = 1.25 * frame.right.w;
-  if (i == 0) return vec4(0.0, 0.0, 1.0, -frame.forward.w);
+  float gx = kTetClipGuard * frame.tanHalfFovX, gy = kTetClipGuard * frame.tanHalfFovY;
+  if (i == 0) return vec4(0.0, 0.0, 1.0, -frame.nearPlane);
   if (i == 1) return vec4(-1.0, 0.0, gx, 0.0);
   if (i == 2) return vec4(1.0, 0.0, gx, 0.0);
   if (i == 3) return vec4(0.0, -1.0, gy, 0.0);
@@ -185,7 +186,7 @@ void emitRegion(vec2 apex, vec2 qu, vec2 qv, int r, int s) {
   if (!(0.5 * abs(orient2(apex, qu, qv)) > kMinRegionPixels * pixelArea())) return;
   if (kEmit && gCursor >= batch.windowBegin && gCursor < gLimit) {
     vec2 corner[3] = vec2[3](apex, qu, qv);
-    for (uint i = 0u; i < 3u + frame.options.w; ++i) emitVertex(gCursor * 3u + i, corner[i], front, back, false);
+    for (uint i = 0u; i < 3u + frame.opaqueZero; ++i) emitVertex(gCursor * 3u + i, corner[i], front, back, false);
   }
   gCursor += 1u;
 }
@@ -246,52 +247,49 @@ void processTetProjected(vec3 V[4]) {
   for (int i = 0; i < regions; ++i) emitRegion(apex, q[reg[i].x], q[reg[i].y], reg[i].z, reg[i].w);
 }
 
-void processTet(vec3 P[4], vec3 C[4]) {
-  vec3 V[4];
+// The tetrahedron's affine map to volume coordinates (tetP0, tetC0, tetG) and its view-space
+// corners; false when it is degenerate (no volume, no light).
+bool setUpTet(vec3 P[4], vec3 C[4], out vec3 V[4], out float scale) {
   for (int i = 0; i < 4; ++i) V[i] = toView(P[i]);
   mat3 pm = mat3(V[1] - V[0], V[2] - V[0], V[3] - V[0]);
   float det = determinant(pm);
-  float scale = max(max(length(pm[0]), length(pm[1])), length(pm[2]));
-  if (!(abs(det) > 1e-9 * scale * scale * scale)) return;  // degenerate: no volume, no light
+  scale = max(max(length(pm[0]), length(pm[1])), length(pm[2]));
+  if (!(abs(det) > kTetDegenerate * scale * scale * scale)) return false;
   tetP0 = V[0];
   tetC0 = C[0];
   tetG = mat3(C[1] - C[0], C[2] - C[0], C[3] - C[0]) * inverse(pm);
+  return true;
+}
 
-  // Faces opposite each vertex, with outward normals.
-  const ivec3 kFace[4] = ivec3[4](ivec3(1, 2, 3), ivec3(0, 3, 2), ivec3(0, 1, 3), ivec3(0, 2, 1));
-  bool eyeInside = true;
-  float zn = frame.forward.w;
-  // Fast path: every vertex in front of the near plane and inside the clipping guard band (1.25x
-  // the frustum, clipPlane), so projected coordinates stay small and the classification is exact
-  // enough. A wider band (4x) added up to 2.4x too much light over large regions of flat water
-  // with 50 m cells (tests/gpu/extremes_test.cpp, HenyeyGreensteinGMinus05 and others): projected
-  // tetrahedra reaching far beyond the screen go through the clipping path instead.
+// Fast path: every vertex in front of the near plane and inside the clipping guard band (kTetClipGuard x
+// the frustum, clipPlane), so projected coordinates stay small and the classification is exact
+// enough. A wider band (4x) added up to 2.4x too much light over large regions of flat water
+// with 50 m cells (tests/gpu/extremes_test.cpp, HenyeyGreensteinGMinus05 and others): projected
+// tetrahedra reaching far beyond the screen go through the clipping path instead.
+bool compactTet(vec3 V[4]) {
   bool compact = true;
   for (int i = 0; i < 4; ++i) {
-    compact = compact && V[i].z >= zn && abs(V[i].x) <= 1.25 * frame.eye.w * V[i].z &&
-              abs(V[i].y) <= 1.25 * frame.right.w * V[i].z;
+    compact = compact && V[i].z >= frame.nearPlane && abs(V[i].x) <= kTetClipGuard * frame.tanHalfFovX * V[i].z &&
+              abs(V[i].y) <= kTetClipGuard * frame.tanHalfFovY * V[i].z;
   }
-  if (compact) {
-    processTetProjected(V);
-    return;
-  }
-  bool inside[4];
-  bool anyOut = false;
-  for (int i = 0; i < 4; ++i) {
-    inside[i] = V[i].z >= zn;
-    anyOut = anyOut || !inside[i];
-  }
-  if (!(inside[0] || inside[1] || inside[2] || inside[3])) return;
-  numFaces = 0;
+  return compact;
+}
+
+// The four faces (opposite each vertex, outward normals), clipped by the near plane and the
+// guard-banded sides, into the face lists; false if a face is degenerate. eyeInside: the eye lies
+// inside or on every face's plane.
+bool addSideFaces(vec3 V[4], float scale, out bool eyeInside) {
+  const ivec3 kFace[4] = ivec3[4](ivec3(1, 2, 3), ivec3(0, 3, 2), ivec3(0, 1, 3), ivec3(0, 2, 1));
+  eyeInside = true;
   for (int f = 0; f < 4; ++f) {
     vec3 a = V[kFace[f].x], b = V[kFace[f].y], c = V[kFace[f].z];
     vec3 n = cross(b - a, c - a);
     if (dot(n, V[f] - a) > 0.0) n = -n;
     float nl = length(n);
-    if (!(nl > 0.0)) return;
+    if (!(nl > 0.0)) return false;
     n /= nl;
     float d = dot(n, a);
-    eyeInside = eyeInside && d >= -1e-6 * scale;  // the eye on a face counts: its cap entry is the eye
+    eyeInside = eyeInside && d >= -kTetFaceTolerance * scale;  // the eye on a face counts: its cap entry is the eye
     // Clip the face against the near plane and the (guard-banded) side planes of the frustum:
     // projected coordinates then stay bounded, which keeps the screen-space clipping precise.
     vec3 poly[kMaxFaceVerts];
@@ -306,45 +304,49 @@ void processTet(vec3 P[4], vec3 C[4]) {
       faceNormal[numFaces] = n;
       // A face whose plane passes (within rounding) through the eye is seen edge-on: it is
       // neither an entry nor an exit face (0 marks that for the pair loop below).
-      facePlane[numFaces] = abs(d) <= 1e-6 * scale ? 0.0 : d;
+      facePlane[numFaces] = abs(d) <= kTetFaceTolerance * scale ? 0.0 : d;
       faceIsCap[numFaces] = false;
       ++numFaces;
     }
   }
-  if (anyOut) {  // the near cap: points where the tetrahedron's edges cross z = zn
-    const ivec2 kEdge[6] = ivec2[6](ivec2(0, 1), ivec2(0, 2), ivec2(0, 3), ivec2(1, 2), ivec2(1, 3), ivec2(2, 3));
-    vec3 pts[4];
-    int m = 0;
-    for (int e = 0; e < 6; ++e) {
-      vec3 p = V[kEdge[e].x], q = V[kEdge[e].y];
-      if (inside[kEdge[e].x] != inside[kEdge[e].y] && m < 4) pts[m++] = mix(p, q, (zn - p.z) / (q.z - p.z));
-    }
-    if (m >= 3) {
-      vec2 cc = vec2(0.0);
-      for (int i = 0; i < m; ++i) cc += pts[i].xy;
-      cc /= float(m);
-      // order by angle around the centroid (insertion sort, m <= 4)
-      float ang[4];
-      for (int i = 0; i < m; ++i) ang[i] = atan(pts[i].y - cc.y, pts[i].x - cc.x);
-      for (int i = 1; i < m; ++i) {
-        for (int k = i; k > 0 && ang[k - 1] > ang[k]; --k) {
-          float ta = ang[k]; ang[k] = ang[k - 1]; ang[k - 1] = ta;
-          vec3 tp = pts[k]; pts[k] = pts[k - 1]; pts[k - 1] = tp;
-        }
-      }
-      vec3 poly[kMaxFaceVerts];
-      for (int i = 0; i < m; ++i) poly[i] = vec3(pts[i].xy, zn);
-      for (int pl = 1; pl < 5; ++pl) m = clipPolyPlane(poly, m, clipPlane(pl));
-      for (int i = 0; i < m; ++i) faceVerts[numFaces][i] = poly[i];
-      faceCount[numFaces] = m;
-      faceNormal[numFaces] = vec3(0.0, 0.0, -1.0);
-      facePlane[numFaces] = -zn;
-      faceIsCap[numFaces] = true;
-      ++numFaces;
+  return true;
+}
+
+// The near cap: the polygon where the tetrahedron's edges cross z = zn (inside[i]: vertex i in front).
+void addNearCap(vec3 V[4], bool inside[4], float zn) {
+  const ivec2 kEdge[6] = ivec2[6](ivec2(0, 1), ivec2(0, 2), ivec2(0, 3), ivec2(1, 2), ivec2(1, 3), ivec2(2, 3));
+  vec3 pts[4];
+  int m = 0;
+  for (int e = 0; e < 6; ++e) {
+    vec3 p = V[kEdge[e].x], q = V[kEdge[e].y];
+    if (inside[kEdge[e].x] != inside[kEdge[e].y] && m < 4) pts[m++] = mix(p, q, (zn - p.z) / (q.z - p.z));
+  }
+  if (m < 3) return;
+  vec2 cc = vec2(0.0);
+  for (int i = 0; i < m; ++i) cc += pts[i].xy;
+  cc /= float(m);
+  // order by angle around the centroid (insertion sort, m <= 4)
+  float ang[4];
+  for (int i = 0; i < m; ++i) ang[i] = atan(pts[i].y - cc.y, pts[i].x - cc.x);
+  for (int i = 1; i < m; ++i) {
+    for (int k = i; k > 0 && ang[k - 1] > ang[k]; --k) {
+      float ta = ang[k]; ang[k] = ang[k - 1]; ang[k - 1] = ta;
+      vec3 tp = pts[k]; pts[k] = pts[k - 1]; pts[k - 1] = tp;
     }
   }
+  vec3 poly[kMaxFaceVerts];
+  for (int i = 0; i < m; ++i) poly[i] = vec3(pts[i].xy, zn);
+  for (int pl = 1; pl < 5; ++pl) m = clipPolyPlane(poly, m, clipPlane(pl));
+  for (int i = 0; i < m; ++i) faceVerts[numFaces][i] = poly[i];
+  faceCount[numFaces] = m;
+  faceNormal[numFaces] = vec3(0.0, 0.0, -1.0);
+  facePlane[numFaces] = -zn;
+  faceIsCap[numFaces] = true;
+  ++numFaces;
+}
 
-  // Pairs (front face, back face): the screen regions of one entry/exit pair.
+// Pairs (front face, back face): the screen regions of one entry/exit pair, counted (and emitted).
+void emitFacePairs(bool eyeInside) {
   for (int fi = 0; fi < numFaces; ++fi) {
     if (!(facePlane[fi] < 0.0)) continue;  // front faces have the eye on their outer side
     vec2 pf[kMaxPoly];
@@ -367,7 +369,7 @@ void processTet(vec3 P[4], vec3 C[4]) {
           uint slot = gCursor + uint(t);
           if (slot >= gLimit) break;
           if (slot < batch.windowBegin) continue;
-          for (uint i = 0u; i < 3u + frame.options.w; ++i)
+          for (uint i = 0u; i < 3u + frame.opaqueZero; ++i)
             emitVertex(slot * 3u + i, region[i == 0u ? 0 : t + int(i)], fi, bi, eyeEntry);
         }
       }
@@ -376,86 +378,95 @@ void processTet(vec3 P[4], vec3 C[4]) {
   }
 }
 
+void processTet(vec3 P[4], vec3 C[4]) {
+  vec3 V[4];
+  float scale;
+  if (!setUpTet(P, C, V, scale)) return;
+  if (compactTet(V)) {
+    processTetProjected(V);
+    return;
+  }
+  float zn = frame.nearPlane;
+  bool inside[4];
+  bool anyOut = false;
+  for (int i = 0; i < 4; ++i) {
+    inside[i] = V[i].z >= zn;
+    anyOut = anyOut || !inside[i];
+  }
+  if (!(inside[0] || inside[1] || inside[2] || inside[3])) return;
+  numFaces = 0;
+  bool eyeInside;
+  if (!addSideFaces(V, scale, eyeInside)) return;
+  if (anyOut) addNearCap(V, inside, zn);
+  emitFacePairs(eyeInside);
+}
+
 // ---- per volume -----------------------------------------------------------------------------------
+// The three tetrahedra of the piece [s0, s1], vertex order a < b < c (docs/architecture.md). A loop
+// with a bound the compiler cannot see (opaqueZero is 0) keeps one copy of processTet: unrolled
+// three times, llvmpipe spends minutes compiling the shader.
+void processPiece(vec3 S[3], vec3 t[3], float s0, float s1) {
+  vec3 T0 = S[0] + s0 * t[0], T1 = S[1] + s0 * t[1], T2 = S[2] + s0 * t[2];
+  vec3 B0 = S[0] + s1 * t[0], B1 = S[1] + s1 * t[1], B2 = S[2] + s1 * t[2];
+  // coordinates (w1, w2, s) of the six corners
+  vec3 cT0 = vec3(0, 0, s0), cT1 = vec3(1, 0, s0), cT2 = vec3(0, 1, s0);
+  vec3 cB0 = vec3(0, 0, s1), cB1 = vec3(1, 0, s1), cB2 = vec3(0, 1, s1);
+  for (uint k = 0u; k < 3u + frame.opaqueZero; ++k) {
+    vec3 P[4], C[4];
+    if (k == 0u) {
+      P = vec3[4](T0, T1, T2, B2); C = vec3[4](cT0, cT1, cT2, cB2);
+    } else if (k == 1u) {
+      P = vec3[4](T0, T1, B1, B2); C = vec3[4](cT0, cT1, cB1, cB2);
+    } else {
+      P = vec3[4](T0, B0, B1, B2); C = vec3[4](cT0, cB0, cB1, cB2);
+    }
+    processTet(P, C);
+  }
+}
+
+// Pieces along the rays: at least render.segments per interval between split levels; a piece is
+// cut short where the refraction vectors' spread over it exceeds shape_tolerance times the
+// triangle's size, and where the cross-section D(s) ~ dpoly.x + dpoly.y s + dpoly.z s^2 changes by
+// more than focus_tolerance of itself (near a focus the pieces shrink geometrically), so each
+// tetrahedron's affine map follows the true volume.
+void processPieces(vec3 S[3], vec3 t[3], float levels[8], int numLevels, vec3 dpoly) {
+  float c0 = dpoly.x, c1 = dpoly.y, c2 = dpoly.z;
+  float spread = max(max(distance(t[0], t[1]), distance(t[1], t[2])), distance(t[0], t[2]));
+  float edge = (distance(S[0], S[1]) + distance(S[1], S[2]) + distance(S[0], S[2])) / 3.0;
+  float shapeStep = spread > 0.0 ? frame.shapeTolerance * edge / spread : 1e30;
+  for (int L = 0; L + 1 < numLevels; ++L) {
+    float a = levels[L], b = levels[L + 1];
+    uint piecesLeft = kMaxAutoPieces / uint(numLevels - 1);  // every interval gets its share
+    float minStep = (b - a) / float(piecesLeft);
+    float maxStep = (b - a) / float(max(frame.minPieces, 1u));
+    float s0 = a;
+    while (s0 < b) {
+      float Dv = c0 + s0 * (c1 + c2 * s0), dD = c1 + 2.0 * c2 * s0;
+      float focusStep = abs(dD) > 0.0 ? frame.focusTolerance * abs(Dv) / abs(dD) : 1e30;
+      float step = clamp(min(shapeStep, focusStep), minStep, maxStep);
+      float s1 = (piecesLeft == 1u || b - (s0 + step) < 0.25 * step) ? b : s0 + step;
+      --piecesLeft;
+      processPiece(S, t, s0, s1);
+      s0 = s1;
+    }
+  }
+}
+
 void main() {
-  uint volumes = frame.counts.z;
   gVolume = gl_GlobalInvocationID.x;
-  if (gVolume >= volumes) return;
+  if (gVolume >= frame.volumeCount) return;
   gCursor = kEmit ? counts[gVolume] : 0u;
   gLimit = kEmit ? min(counts[gVolume + 1u], batch.windowEnd) : 0u;
   if (kEmit && (gLimit <= gCursor || counts[gVolume + 1u] <= batch.windowBegin)) return;  // not in this batch
 
-  uvec3 idx = volumeVertices(gVolume);
   vec3 S[3], t[3];
-  float flux = 0.0;
-  float reach = 0.0, sEye = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    SurfaceVertexGpu v = sv[idx[k]];
-    S[k] = v.position.xyz;
-    t[k] = v.refracted.xyz;
-    flux += v.position.w;
-    reach = max(reach, distance(S[k], frame.eye.xyz));
-    sEye = max(sEye, max(0.0, (S[k].z - frame.eye.z) / max(-t[k].z, kMinBeamDescent)));
-  }
-  bool keep = flux > 0.0;
-  // Truncation (interface.h, docs/conventions.md): the budget counted from the eye's depth.
-  float sMax = min(sEye + frame.ambient.w / frame.extinction.w, reach + frame.up.w);
-  if (keep) {
-    vec3 pts[6] = vec3[6](S[0], S[1], S[2], S[0] + sMax * t[0], S[1] + sMax * t[1], S[2] + sMax * t[2]);
-    keep = !outsideFrustum(pts);
-  }
-  float sLo = 0.0, sHi = sMax;
-  if (keep) {
-    trimToView(S, t, sLo, sHi);
-    keep = sLo < sHi;
-  }
-  if (keep) {
+  float sLo, sHi;
+  if (litRangeInView(gVolume, S, t, sLo, sHi)) {
     // Split points: where the cross-section seen along the mean beam direction inverts.
     float levels[8];
-    vec3 dpoly;  // D(s) ~ dpoly.x + dpoly.y s + dpoly.z s^2
+    vec3 dpoly;
     int numLevels = splitLevels(S, t, sLo, sHi, levels, dpoly);
-    float c0 = dpoly.x, c1 = dpoly.y, c2 = dpoly.z;
-    // Pieces along the rays: at least render.segments per interval; a piece is cut short where
-    // the refraction vectors' spread over it exceeds shape_tolerance times the triangle's size, and
-    // where the cross-section D(s) changes by more than focus_tolerance of itself (near a focus
-    // the pieces shrink geometrically), so each tetrahedron's affine map follows the true volume.
-    float spread = max(max(distance(t[0], t[1]), distance(t[1], t[2])), distance(t[0], t[2]));
-    float edge = (distance(S[0], S[1]) + distance(S[1], S[2]) + distance(S[0], S[2])) / 3.0;
-    float shapeStep = spread > 0.0 ? frame.tuning.x * edge / spread : 1e30;
-    for (int L = 0; L + 1 < numLevels; ++L) {
-      float a = levels[L], b = levels[L + 1];
-      uint piecesLeft = kMaxAutoPieces / uint(numLevels - 1);  // every interval gets its share
-      float minStep = (b - a) / float(piecesLeft);
-      float maxStep = (b - a) / float(max(frame.options.x, 1u));
-      float s0 = a;
-      while (s0 < b) {
-        float Dv = c0 + s0 * (c1 + c2 * s0), dD = c1 + 2.0 * c2 * s0;
-        float focusStep = abs(dD) > 0.0 ? frame.tuning.y * abs(Dv) / abs(dD) : 1e30;
-        float step = clamp(min(shapeStep, focusStep), minStep, maxStep);
-        float s1 = (piecesLeft == 1u || b - (s0 + step) < 0.25 * step) ? b : s0 + step;
-        --piecesLeft;
-        vec3 T0 = S[0] + s0 * t[0], T1 = S[1] + s0 * t[1], T2 = S[2] + s0 * t[2];
-        vec3 B0 = S[0] + s1 * t[0], B1 = S[1] + s1 * t[1], B2 = S[2] + s1 * t[2];
-        // coordinates (w1, w2, s) of the six corners
-        vec3 cT0 = vec3(0, 0, s0), cT1 = vec3(1, 0, s0), cT2 = vec3(0, 1, s0);
-        vec3 cB0 = vec3(0, 0, s1), cB1 = vec3(1, 0, s1), cB2 = vec3(0, 1, s1);
-        // Three tetrahedra, vertex order a < b < c (docs/architecture.md). A loop with a bound
-        // the compiler cannot see (options.w is 0) keeps one copy of processTet: unrolled three
-        // times, llvmpipe spends minutes compiling the shader.
-        for (uint k = 0u; k < 3u + frame.options.w; ++k) {
-          vec3 P[4], C[4];
-          if (k == 0u) {
-            P = vec3[4](T0, T1, T2, B2); C = vec3[4](cT0, cT1, cT2, cB2);
-          } else if (k == 1u) {
-            P = vec3[4](T0, T1, B1, B2); C = vec3[4](cT0, cT1, cB1, cB2);
-          } else {
-            P = vec3[4](T0, B0, B1, B2); C = vec3[4](cT0, cB0, cB1, cB2);
-          }
-          processTet(P, C);
-        }
-        s0 = s1;
-      }
-    }
+    processPieces(S, t, levels, numLevels, dpoly);
   }
   if (!kEmit) {
     counts[gVolume] = gCursor;

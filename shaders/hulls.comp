@@ -28,6 +28,8 @@ layout(std430, set = 0, binding = kBindingCounts) buffer CountsBuf { uint counts
 layout(std430, set = 0, binding = kBindingVertices) writeonly buffer VertexBuf { HullVertexGpu outVerts[]; };
 layout(push_constant) uniform BatchBlock { BatchPush batch; };
 
+#include "volume_range.glsl"
+
 const int kMaxPoints = 15;  // 6 corners + at most 9 corner pairs straddling the near plane
 const int kMaxHull = kMaxPoints + 4;  // after clipping to the screen rectangle
 
@@ -81,7 +83,7 @@ int pieceHull(vec3 S[3], vec3 t[3], float s0, float s1, out vec2 hull[kMaxHull])
     V[k] = toView(S[k] + s0 * t[k]);
     V[k + 3] = toView(S[k] + s1 * t[k]);
   }
-  float zn = frame.forward.w;
+  float zn = frame.nearPlane;
   vec2 pts[kMaxPoints];
   int n = 0;
   for (int i = 0; i < 6; ++i)
@@ -97,7 +99,7 @@ int pieceHull(vec3 S[3], vec3 t[3], float s0, float s1, out vec2 hull[kMaxHull])
   }
   if (n < 3) return 0;
   int m = convexHull(pts, n, hull);
-  float gx = kHullGuard * frame.eye.w, gy = kHullGuard * frame.right.w;
+  float gx = kHullGuard * frame.tanHalfFovX, gy = kHullGuard * frame.tanHalfFovY;
   m = clipHalfPlane(hull, m, vec3(1.0, 0.0, gx));
   m = clipHalfPlane(hull, m, vec3(-1.0, 0.0, gx));
   m = clipHalfPlane(hull, m, vec3(0.0, 1.0, gy));
@@ -105,7 +107,7 @@ int pieceHull(vec3 S[3], vec3 t[3], float s0, float s1, out vec2 hull[kMaxHull])
   if (m < 3) return 0;
   float area = 0.0;
   for (int i = 1; i + 1 < m; ++i) area += cross2(hull[0], hull[i], hull[i + 1]);
-  float pixel = 4.0 * frame.eye.w * frame.right.w * frame.viewport.z * frame.viewport.w;
+  float pixel = 4.0 * frame.tanHalfFovX * frame.tanHalfFovY * frame.invViewport.x * frame.invViewport.y;
   return 0.5 * area > kMinHullPixels * pixel ? m : 0;
 }
 
@@ -121,7 +123,7 @@ void trimToDistance(vec3 S[3], vec3 t[3], float reach, inout float sLo, inout fl
   float r = reach + diameter;
   float lo = 3.0e38, hi = -3.0e38;
   for (int k = 0; k < 3; ++k) {
-    vec3 a = S[k] - frame.eye.xyz;
+    vec3 a = S[k] - frame.eye;
     float b = dot(a, t[k]) / dot(t[k], t[k]);
     float disc = b * b - (dot(a, a) - r * r) / dot(t[k], t[k]);
     if (disc < 0.0) continue;
@@ -133,35 +135,38 @@ void trimToDistance(vec3 S[3], vec3 t[3], float reach, inout float sLo, inout fl
   sHi = min(sHi, hi);
 }
 
+// kFlagEyeEntry / kFlagEyeNear: the eye inside the piece [s0, s1], or on its boundary.
+uint eyeFlags(vec3 S[3], vec3 t[3], float s0, float s1) {
+  vec3 A[3] = vec3[3](S[0] - frame.eye, S[1] - frame.eye, S[2] - frame.eye);
+  vec3 eyeC;
+  if (pieceContains(A, t, s0, s1, vec3(0.0), kEyeInsideMargin, eyeC)) return kFlagEyeEntry;
+  if (pieceContains(A, t, s0, s1, vec3(0.0), -kEyeNearMargin, eyeC)) return kFlagEyeNear;
+  return 0u;
+}
+
+void writeHullVertex(uint index, vec2 ndc, vec2 sRange, uint volume, uint flags) {
+  HullVertexGpu hv;
+  hv.ndc = ndc;
+  hv.sRange = sRange;
+  hv.volume = volume;
+  hv.flags = flags;
+  hv.pad0 = 0u;
+  hv.pad1 = 0u;
+  outVerts[index] = hv;
+}
+
 void main() {
   uint volume = gl_GlobalInvocationID.x;
-  if (volume >= frame.counts.z) return;
+  if (volume >= frame.volumeCount) return;
   uint cursor = kEmit ? counts[volume] : 0u;
   uint limit = kEmit ? min(counts[volume + 1u], batch.windowEnd) : 0u;
   if (kEmit && (limit <= cursor || counts[volume + 1u] <= batch.windowBegin)) return;  // not in this batch
 
-  uvec3 idx = volumeVertices(volume);
   vec3 S[3], t[3];
-  float flux = 0.0, reach = 0.0, sEye = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    SurfaceVertexGpu v = sv[idx[k]];
-    S[k] = v.position.xyz;
-    t[k] = v.refracted.xyz;
-    flux += v.position.w;
-    reach = max(reach, distance(S[k], frame.eye.xyz));
-    sEye = max(sEye, max(0.0, (S[k].z - frame.eye.z) / max(-t[k].z, kMinBeamDescent)));
-  }
-  bool keep = flux > 0.0;
-  // Truncation (interface.h, docs/conventions.md): the budget counted from the eye's depth.
-  float sMax = min(sEye + frame.ambient.w / frame.extinction.w, reach + frame.up.w);
+  float sLo, sHi;
+  bool keep = litRangeInView(volume, S, t, sLo, sHi);
   if (keep) {
-    vec3 pts[6] = vec3[6](S[0], S[1], S[2], S[0] + sMax * t[0], S[1] + sMax * t[1], S[2] + sMax * t[2]);
-    keep = !outsideFrustum(pts);
-  }
-  float sLo = 0.0, sHi = sMax;
-  if (keep) {
-    trimToView(S, t, sLo, sHi);
-    if (sLo < sHi) trimToDistance(S, t, frame.up.w, sLo, sHi);
+    trimToDistance(S, t, frame.maxDistance, sLo, sHi);
     keep = sLo < sHi;
   }
   if (keep) {
@@ -169,31 +174,18 @@ void main() {
     vec3 dpoly;
     int numLevels = splitLevels(S, t, sLo, sHi, levels, dpoly);
     // One hull per piece; a loop bound the compiler cannot see keeps one copy of pieceHull.
-    for (int L = 0; L + 1 < numLevels + int(frame.options.w); ++L) {
+    for (int L = 0; L + 1 < numLevels + int(frame.opaqueZero); ++L) {
       float s0 = levels[L], s1 = levels[L + 1];
       vec2 hull[kMaxHull];
       int m = pieceHull(S, t, s0, s1, hull);
-      uint flags = 0u;
-      if (kEmit && m >= 3) {
-        vec3 A[3] = vec3[3](S[0] - frame.eye.xyz, S[1] - frame.eye.xyz, S[2] - frame.eye.xyz);
-        vec3 eyeC;
-        if (pieceContains(A, t, s0, s1, vec3(0.0), kEyeInsideMargin, eyeC)) flags = kFlagEyeEntry;
-        else if (pieceContains(A, t, s0, s1, vec3(0.0), -kEyeNearMargin, eyeC)) flags = kFlagEyeNear;
-      }
-      for (int k = 0; k + 2 < m; ++k) {
+      uint flags = kEmit && m >= 3 ? eyeFlags(S, t, s0, s1) : 0u;
+      for (int k = 0; k + 2 < m; ++k) {  // the hull as a fan of triangles
         uint slot = cursor + uint(k);
         if (!kEmit || slot >= limit || slot < batch.windowBegin) continue;
         vec2 corner[3] = vec2[3](hull[0], hull[k + 1], hull[k + 2]);
-        for (uint i = 0u; i < 3u; ++i) {
-          HullVertexGpu hv;
-          hv.ndc = vec2(corner[i].x / frame.eye.w, -corner[i].y / frame.right.w);
-          hv.sRange = vec2(s0, s1);
-          hv.volume = volume;
-          hv.flags = flags;
-          hv.pad0 = 0u;
-          hv.pad1 = 0u;
-          outVerts[(slot - batch.windowBegin) * 3u + i] = hv;
-        }
+        for (uint i = 0u; i < 3u; ++i)
+          writeHullVertex((slot - batch.windowBegin) * 3u + i,
+                          vec2(corner[i].x / frame.tanHalfFovX, -corner[i].y / frame.tanHalfFovY), vec2(s0, s1), volume, flags);
       }
       cursor += uint(max(m - 2, 0));
     }
@@ -202,18 +194,7 @@ void main() {
     counts[volume] = cursor;
   } else {
     // Slots the count pass reserved but this pass did not fill become empty triangles.
-    for (uint slot = max(cursor, batch.windowBegin); slot < limit; ++slot) {
-      HullVertexGpu hv;
-      hv.ndc = vec2(-2.0);
-      hv.sRange = vec2(0.0);
-      hv.volume = volume;
-      hv.flags = 0u;
-      hv.pad0 = 0u;
-      hv.pad1 = 0u;
-      uint local = (slot - batch.windowBegin) * 3u;
-      outVerts[local + 0u] = hv;
-      outVerts[local + 1u] = hv;
-      outVerts[local + 2u] = hv;
-    }
+    for (uint slot = max(cursor, batch.windowBegin); slot < limit; ++slot)
+      for (uint i = 0u; i < 3u; ++i) writeHullVertex((slot - batch.windowBegin) * 3u + i, vec2(-2.0), vec2(0.0), volume, 0u);
   }
 }

@@ -13,7 +13,7 @@ shared uint partial[LS_SCAN_GROUP_SIZE];
 shared uint kept[LS_SCAN_GROUP_SIZE];
 
 void main() {
-  uint volumes = frame.counts.z;
+  uint volumes = frame.volumeCount;
   uint lane = gl_LocalInvocationID.x;
   uint chunk = (volumes + kScanGroupSize - 1u) / kScanGroupSize;
   uint begin = min(lane * chunk, volumes), end = min(begin + chunk, volumes);
@@ -34,7 +34,7 @@ void main() {
       run += s;
       keptTotal += kept[i];
     }
-    uint capacity = frame.counts.w;  // triangles per batch
+    uint capacity = frame.batchCapacity;  // triangles per batch
     for (uint k = 0u; k < kMaxBatches; ++k) {
       uint begin = k * capacity;
       uint n = run > begin ? min(run - begin, capacity) : 0u;

@@ -41,7 +41,7 @@ void main() {
   vec3 cout = vExit.xyz * lout;
   // The ray ends at the max render distance or at the host's geometry (lambda is the view depth,
   // since d . forward = 1), whichever is nearer.
-  float lend = min(frame.up.w / gRayScale, hostViewDepth(gl_FragCoord.xy));
+  float lend = min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy));
   if (!(lout > lin) || !(lin < lend)) discard;
   if (lout > lend) {
     cout = mix(cin, cout, (lend - lin) / (lout - lin));

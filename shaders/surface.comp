@@ -7,14 +7,14 @@ layout(local_size_x = LS_SURFACE_GROUP_SIZE) in;
 layout(std430, set = 0, binding = kBindingSurface) writeonly buffer SurfaceBuf { SurfaceVertexGpu vertices[]; };
 
 void main() {
-  uint n = frame.counts.x;
+  uint n = frame.gridN;
   uint id = gl_GlobalInvocationID.x;
   if (id >= n * n) return;
   uint i = id % n, j = id / n;
-  vec2 p = vec2(frame.surface.y - 0.5 * frame.surface.x + float(i) * frame.surface.w,
-                frame.surface.z - 0.5 * frame.surface.x + float(j) * frame.surface.w);
+  vec2 p = vec2(frame.surfaceCenterX - 0.5 * frame.surfaceSize + float(i) * frame.gridStep,
+                frame.surfaceCenterY - 0.5 * frame.surfaceSize + float(j) * frame.gridStep);
   vec3 nrm = waveNormal(p);
-  vec3 l = frame.toSun.xyz;
+  vec3 l = frame.toSun;
   float cosI = dot(nrm, l);
   bool lit = cosI > 0.0;
   if (!lit) {  // grazing limit, keeps the geometry continuous (docs/conventions.md)
@@ -28,7 +28,7 @@ void main() {
     l = tl / len;
     cosI = 0.0;
   }
-  float ior = frame.sunIrradiance.w;
+  float ior = frame.ior;
   float eta = 1.0 / ior;
   float cosT = sqrt(max(0.0, 1.0 - eta * eta * (1.0 - cosI * cosI)));
   vec3 t = normalize(-eta * l + (eta * cosI - cosT) * nrm);

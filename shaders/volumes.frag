@@ -48,7 +48,7 @@ vec3 coordsOnRay(float lambda, vec3 guess) {
   if (gAffine) return guess;
   vec3 C = guess;
   invertVolumePoint(gA, gT, lambda * gDir, C, 2);
-  return plausible(C, 1e-2) ? C : guess;
+  return plausible(C, kCoordsTolerance) ? C : guess;
 }
 
 // ---- hits ----------------------------------------------------------------------------------------
@@ -169,7 +169,7 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
   float Ga = max(ga.g, 1e-30), Gb = max(gb.g, 1e-30);
   float Da = min(crossSectionAt(Ca.z), 1e30), Db = min(crossSectionAt(Cb.z), 1e30);
   float logChange = max(abs(log(Gb / Ga)), abs(log(Db / Da)));
-  float focusPieces = logChange / log(1.0 + frame.tuning.y);
+  float focusPieces = logChange / log(1.0 + frame.focusTolerance);
   float pieces = max(abs(Cb.z - Ca.z) / gShapeStep, focusPieces);
   uint m = uint(clamp(ceil(pieces), 1.0, float(kMaxSubSegments)));
   bool graded = focusPieces > 1.0 && abs(Gb - Ga) > 1e-6 * max(Ga, Gb);
@@ -198,18 +198,16 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
   return radiance;
 }
 
-void main() {
-  if (kShading == kShadingTrivial) {
-    outColor = vec4(1e-6, 1e-6, 1e-6, 0.0);
-    return;
-  }
+// The fragment's ray and its piece: corners relative to the eye, refraction vectors, the step
+// sizes and the cross-section polynomial (globals g*).
+void setUpPiece() {
   gDir = pixelRay(gl_FragCoord.xy);
   gRayScale = length(gDir);
   gView = gDir / gRayScale;
   loadVolume(vVolume);
   gSLo = vSRange.x;
   gSHi = vSRange.y;
-  vec3 eye = frame.eye.xyz;
+  vec3 eye = frame.eye;
   gA[0] = gS0 - eye;
   gA[1] = gS0 + gE1 - eye;
   gA[2] = gS0 + gE2 - eye;
@@ -219,30 +217,36 @@ void main() {
   gAffine = gT0 == gT1 && gT1 == gT2;
   float spread = max(max(distance(gT0, gT1), distance(gT1, gT2)), distance(gT0, gT2));
   float edge = (length(gE1) + length(gE2) + distance(gE1, gE2)) / 3.0;
-  gShapeStep = spread > 0.0 ? frame.tuning.x * edge / spread : 1e30;
+  gShapeStep = spread > 0.0 ? frame.shapeTolerance * edge / spread : 1e30;
   vec3 tb = normalize(gT0 + gT1 + gT2), d1 = gT1 - gT0, d2 = gT2 - gT0;
   gDpoly = vec3(dot(cross(gE1, gE2), tb), dot(cross(gE1, d2) + cross(d1, gE2), tb), dot(cross(d1, d2), tb));
 
+}
+
+// The ray against the piece's exact faces: its two caps and three bilinear side patches.
+void intersectPiece() {
   vec3 lo0 = cornerAt(0, gSLo), lo1 = cornerAt(1, gSLo), lo2 = cornerAt(2, gSLo);
   vec3 hi0 = cornerAt(0, gSHi), hi1 = cornerAt(1, gSHi), hi2 = cornerAt(2, gSHi);
   capHit(lo0, lo1, lo2, gSLo, (hi0 + hi1 + hi2) / 3.0);
   capHit(hi0, hi1, hi2, gSHi, (lo0 + lo1 + lo2) / 3.0);
   // One call site for the patch test (a loop bound the compiler cannot see: compile time).
-  for (uint f = 0u; f < 3u + frame.options.w; ++f) {
+  for (uint f = 0u; f < 3u + frame.opaqueZero; ++f) {
     bool f0 = f == 0u, f1 = f == 1u;
     sideHits(f0 ? gA[0] : f1 ? gA[1] : gA[2], f0 ? gT0 : f1 ? gT1 : gT2,
              f0 ? gA[1] : f1 ? gA[2] : gA[0], f0 ? gT1 : f1 ? gT2 : gT0,
              f0 ? gA[2] : f1 ? gA[0] : gA[1], f0 ? gT2 : f1 ? gT0 : gT1, f);
   }
+}
 
-  // The segment: from the eye when it is inside the piece (decided once per piece in hulls.comp:
-  // hits alone cannot tell a ray leaving from one grazing an edge from outside, whose two face hits
-  // come in either order), else from the nearest entry, to the nearest exit beyond it. Two faces
-  // reporting one hit on their shared edge give the same point twice; a ray grazing an edge from
-  // outside gets an exit before its entry and no segment. (Where a twisted piece lets a ray leave
-  // and re-enter, the second part is not counted.)
-  float lIn = 0.0;
-  vec3 cIn = vec3(0.0);
+// The segment: from the eye when it is inside the piece (decided once per piece in hulls.comp:
+// hits alone cannot tell a ray leaving from one grazing an edge from outside, whose two face hits
+// come in either order), else from the nearest entry, to the nearest exit beyond it. Two faces
+// reporting one hit on their shared edge give the same point twice; a ray grazing an edge from
+// outside gets an exit before its entry and no segment. (Where a twisted piece lets a ray leave
+// and re-enter, the second part is not counted.)
+void segmentStart(out float lIn, out vec3 cIn) {
+  lIn = 0.0;
+  cIn = vec3(0.0);
   bool eyeInside = (vFlags & kFlagEyeEntry) != 0u;
   if ((vFlags & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
     float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
@@ -255,6 +259,18 @@ void main() {
     lIn = gInL;
     cIn = gInC;
   }
+}
+
+void main() {
+  if (kShading == kShadingTrivial) {
+    outColor = vec4(1e-6, 1e-6, 1e-6, 0.0);
+    return;
+  }
+  setUpPiece();
+  intersectPiece();
+  float lIn;
+  vec3 cIn;
+  segmentStart(lIn, cIn);
   float lOut = gOutL;
   vec3 cOut = gOutC;
   if (!(lOut > lIn)) {
@@ -262,7 +278,7 @@ void main() {
     cOut = gOut2C;
   }
   // The ray ends at the max render distance or at the host's geometry (lambda is the view depth).
-  float lend = min(frame.up.w / gRayScale, hostViewDepth(gl_FragCoord.xy));
+  float lend = min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy));
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
   vec3 radiance = vec3(0.0);
   if (crossed && kShading == kShadingFull) {

@@ -6,7 +6,7 @@
 
 // A read-only storage buffer, not a uniform block: lavapipe compiles a new variant of a big shader
 // for every new value of a uniform that reaches a branch (10-30 s of LLVM per new camera); it never
-// does so for storage buffers. FrameUniforms has only 16-byte members, so std430 = std140.
+// does so for storage buffers (std430: FrameUniforms' offsets are asserted in interface.h).
 layout(std430, set = 0, binding = kBindingFrame) readonly buffer FrameBlock { FrameUniforms frame; };
 
 const float kPi = 3.14159265358979;
@@ -14,19 +14,19 @@ const float kPi = 3.14159265358979;
 // ---- surface ----------------------------------------------------------------------------------
 float waveHeight(vec2 p) {
   float h = 0.0;
-  for (uint i = 0u; i < frame.counts.y; ++i) {
-    vec4 w = frame.waves[i];
-    h += w.x * cos(w.y * (p.x * cos(w.z) + p.y * sin(w.z)) - w.w);
+  for (uint i = 0u; i < frame.waveCount; ++i) {
+    WaveGpu w = frame.waves[i];
+    h += w.amplitude * cos(w.k * (p.x * cos(w.direction) + p.y * sin(w.direction)) - w.phase);
   }
   return h;
 }
 
 vec2 waveGradient(vec2 p) {
   vec2 g = vec2(0.0);
-  for (uint i = 0u; i < frame.counts.y; ++i) {
-    vec4 w = frame.waves[i];
-    vec2 d = vec2(cos(w.z), sin(w.z));
-    g += (-w.x * w.y * sin(w.y * dot(p, d) - w.w)) * d;
+  for (uint i = 0u; i < frame.waveCount; ++i) {
+    WaveGpu w = frame.waves[i];
+    vec2 d = vec2(cos(w.direction), sin(w.direction));
+    g += (-w.amplitude * w.k * sin(w.k * dot(p, d) - w.phase)) * d;
   }
   return g;
 }
@@ -83,9 +83,9 @@ vec3 linearExpIntegral(vec3 g0, vec3 g1, vec3 a0, vec3 a1) {
 
 // View ray direction through a pixel position (gl_FragCoord.xy), with f.d = 1 (unnormalised).
 vec3 pixelRay(vec2 fragCoord) {
-  float qx = (2.0 * fragCoord.x * frame.viewport.z - 1.0) * frame.eye.w;
-  float qy = (1.0 - 2.0 * fragCoord.y * frame.viewport.w) * frame.right.w;
-  return frame.forward.xyz + qx * frame.right.xyz + qy * frame.up.xyz;
+  float qx = (2.0 * fragCoord.x * frame.invViewport.x - 1.0) * frame.tanHalfFovX;
+  float qy = (1.0 - 2.0 * fragCoord.y * frame.invViewport.y) * frame.tanHalfFovY;
+  return frame.forward + qx * frame.right + qy * frame.up;
 }
 
 #endif

@@ -8,14 +8,14 @@ layout(set = 0, binding = kBindingDepth) uniform sampler2D uHostDepth;
 
 // View depth z (along the camera's forward axis, metres) of the host's geometry at this pixel, or
 // a huge value where the host drew nothing (depth at its clear value) or no depth is bound.
-// Host depth d = a + b / z (a = frame.tuning.z, b = frame.tuning.w), frame.options.z = 1 standard
+// Host depth d = a + b / z (a = frame.depthA, b = frame.depthB), frame.hostDepth = 1 standard
 // (clear value 1), 2 reversed (clear value 0).
 float hostViewDepth(vec2 fragCoord) {
   if (!kHasDepth) return 3.0e38;
   float d = texelFetch(uHostDepth, ivec2(fragCoord), 0).r;
-  bool reversed = frame.options.z == 2u;
+  bool reversed = frame.hostDepth == 2u;
   if (reversed ? !(d > 0.0) : !(d < 1.0)) return 3.0e38;
-  float z = frame.tuning.w / (d - frame.tuning.z);
+  float z = frame.depthB / (d - frame.depthA);
   return z > 0.0 ? z : 3.0e38;
 }
 

@@ -1,15 +1,18 @@
 // lightshafts: the one header of structs, bindings and constants shared by GLSL and C++.
 // Included by every shader and by engine/src (C++ sees it through namespace lightshafts::gpu).
-// Layouts: std140 for the uniform block, std430 for storage buffers; only vec4/uvec4/scalars are
-// used so that C++ (glm) and GLSL agree without padding rules. static_asserts sit at the end.
+// Layouts: std430 storage buffers. Structs use vec4/uvec4/scalars, and vec3 only where a scalar
+// fills the rest of its 16 bytes, so that C++ (glm) and GLSL agree without padding rules;
+// static_asserts (sizes, and FrameUniforms' offsets) sit at the end.
 #ifndef LIGHTSHAFTS_INTERFACE_H
 #define LIGHTSHAFTS_INTERFACE_H
 
 #ifdef __cplusplus
+#include <cstddef>
 #include <cstdint>
 #include <glm/glm.hpp>
 namespace lightshafts::gpu {
 using vec2 = glm::vec2;
+using vec3 = glm::vec3;
 using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
 using uint = uint32_t;
@@ -29,7 +32,7 @@ LS_CONST float kNearPlane = 1.0e-3;
 LS_CONST float kFocusEpsMax = 1.0 / 64.0;
 // Truncation (docs/conventions.md): a beam is kept to s_eye + ln(1/render.tolerance) / c_min, s_eye its
 // distance down to the eye's depth along t (descent |t_z| floored at kMinBeamDescent); the budget
-// ln(1/tolerance) travels in FrameUniforms::ambient.w (ln(1e6) = 13.8 by default).
+// ln(1/tolerance) travels in FrameUniforms::truncationBudget (ln(1e6) = 13.8 by default).
 LS_CONST float kMinBeamDescent = 0.05;
 LS_CONST uint kMaxWaves = 64;
 // The sub-volume vertex buffer holds one batch of triangles (its size stays within the device's
@@ -57,6 +60,39 @@ LS_CONST float kEyeProbe = 1.0e-4;
 LS_CONST float kEyeFaceTolerance = 1.0e-5;
 // volumes.frag: most sub-segments a fragment integrates over (render.shape/focus_tolerance)
 LS_CONST uint kMaxSubSegments = 16;
+
+// ---- decomposition guard bands and tolerances (volume_view.glsl, decompose.comp, volumes.frag) --
+// Frustum culling keeps a volume unless all its corners lie beyond one side of the frustum widened
+// by kCullGuard (1%: corners exactly on a side, up to rounding, keep their volume).
+LS_CONST float kCullGuard = 1.01;
+// trimToView narrows a volume's s-range to where its cross-section meets the frustum widened by
+// kTrimGuard (5% against rounding: the trim may cut nothing that reaches a pixel centre).
+LS_CONST float kTrimGuard = 1.05;
+// The tetrahedra path (decompose.comp) clips region faces by the near plane and the sides widened
+// by kTetClipGuard, and takes its fast path when every vertex lies inside that same band: one
+// constant for both, or the fast path would skip a clip the slow path makes. 25%: a wider band
+// (4x) let far-reaching projected tetrahedra add up to 2.4x the light on flat water with 50 m cells.
+LS_CONST float kTetClipGuard = 1.25;
+// decompose.comp: polygon vertices closer than this fraction of the region's size coincide;
+// tetrahedra with |det| below kTetDegenerate x size^3 have no volume (and no light); the eye within
+// kTetFaceTolerance x size of a face is on it (its cap entry is the eye); regions smaller than
+// kMinRegionPixels of a pixel are dropped.
+LS_CONST float kPolygonMergeTolerance = 1.0e-6;
+LS_CONST float kTetDegenerate = 1.0e-9;
+LS_CONST float kTetFaceTolerance = 1.0e-6;
+LS_CONST float kMinRegionPixels = 1.0e-3;
+// splitLevels (volume_view.glsl): the cross-section polynomial is linear where its quadratic
+// coefficient is below kLinearTolerance x the others; foci within kFocusMargin of the range's ends
+// are not split at (the piece beside them would be empty).
+LS_CONST float kLinearTolerance = 1.0e-12;
+LS_CONST float kFocusMargin = 1.0e-3;
+// volumes.frag: a Newton step for the volume coordinates on a ray is kept when they lie in the
+// piece within kCoordsTolerance of its size (near a focus a step may leave it).
+LS_CONST float kCoordsTolerance = 1.0e-2;
+// volume.glsl: floor of the sun's-disc regulariser eps (the caustic's flux ratio stays finite at s = 0).
+LS_CONST float kFocusEpsMin = 1.0e-8;
+// composite.frag: the surface search's upper end is pushed this far [m] past the highest crest.
+LS_CONST float kSurfaceSearchSlack = 1.0e-4;
 
 // ---- workgroup sizes ----------------------------------------------------------------------------
 // Macros, not constants: a constant in local_size_x makes SPIR-V use LocalSizeId, which needs the
@@ -94,23 +130,34 @@ LS_CONST uint kShadingFull = 0u;
 LS_CONST uint kShadingTrivial = 1u;  // constant colour: the raster cost without the light field
 LS_CONST uint kShadingCount = 2u;    // R = sub-volumes the ray crosses (exactly), G = fragments shaded
 
+// One wave of the surface (docs/conventions.md): height A cos(k (x cos d + y sin d) - phase).
+struct WaveGpu {
+  float amplitude;  // A [m]
+  float k;          // wave number [rad/m]
+  float direction;  // d [rad]
+  float phase;      // phase incl. omega t, reduced to [-pi, pi] [rad]
+};
+
+// The frame parameters (binding kBindingFrame, std430). Named fields only: each vec3 is followed by
+// the scalar that fills its 16-byte slot (std430 aligns a vec3 to 16 bytes; glm::vec3 is 12 bytes),
+// so C++ and GLSL agree; the offsetof static_asserts at the end hold that.
 struct FrameUniforms {
-  vec4 eye;          // xyz eye [m]; w = tan(fov_y / 2) * aspect (tanX)
-  vec4 right;        // xyz r; w = tan(fov_y / 2) (tanY)
-  vec4 up;           // xyz u; w = max render distance [m]
-  vec4 forward;      // xyz f; w = near plane [m]
-  vec4 toSun;        // xyz unit vector to the sun; w = sun angular radius in water [rad]
-  vec4 sunIrradiance;// rgb E_sun [W/m^2]; w = water ior
-  vec4 extinction;   // rgb c [1/m]; w = min over channels
-  vec4 scattering;   // rgb b [1/m]; w = HG g
-  vec4 ambient;      // rgb A (radiance); w = ln(1 / render.tolerance), the truncation budget
-  vec4 sky;          // rgb sky radiance; w = unused
-  vec4 viewport;     // width, height, 1/width, 1/height [pixels]
-  vec4 surface;      // size [m], center x, center y, grid step [m]
-  uvec4 counts;      // N (vertices per side), wave count, volume count, triangles per batch
-  uvec4 options;     // minimum pieces per volume, split foci (0/1), host depth (0 none, 1 standard, 2 reversed), 0 (opaque loop bound)
-  vec4 tuning;       // shape tolerance, focus tolerance (render.* of the scene); host depth d = z + w / view depth
-  vec4 waves[kMaxWaves];  // amplitude [m], k [rad/m], direction [rad], phase incl. omega t [rad]
+  vec3 eye;            float tanHalfFovX;       // eye position [m]; tan(fov_y / 2) * aspect
+  vec3 right;          float tanHalfFovY;       // camera right (unit); tan(fov_y / 2)
+  vec3 up;             float maxDistance;       // camera up (unit); render.max_distance [m]
+  vec3 forward;        float nearPlane;         // view direction (unit); kNearPlane [m]
+  vec3 toSun;          float sunRadiusInWater;  // unit vector to the sun; its angular radius in water [rad]
+  vec3 sunIrradiance;  float ior;               // E_sun [W/m^2] (rgb); water index of refraction
+  vec3 extinction;     float minExtinction;     // c = a + b [1/m] (rgb); its smallest channel
+  vec3 scattering;     float hgG;               // b [1/m] (rgb); Henyey-Greenstein g (0: isotropic)
+  vec3 ambient;        float truncationBudget;  // ambient radiance A (rgb); ln(1 / render.tolerance)
+  vec3 sky;            float maxWaveHeight;     // sky radiance (rgb); sum of |A_k| [m]
+  vec2 viewport;       vec2 invViewport;        // width, height [pixels]; their reciprocals
+  float surfaceSize;   float surfaceCenterX;    float surfaceCenterY; float gridStep;  // [m]
+  uint gridN;          uint waveCount;          uint volumeCount;     uint batchCapacity;  // N = vertices per side; triangles per batch
+  uint minPieces;      uint splitFoci;          uint hostDepth;       uint opaqueZero;  // render.segments; 0/1; 0 none, 1 standard, 2 reversed; always 0 (a loop bound the compiler cannot see through)
+  float shapeTolerance; float focusTolerance;   float depthA;         float depthB;  // render.*_tolerance; host depth d -> view depth z = depthB / (d - depthA)
+  WaveGpu waves[kMaxWaves];
 };
 
 struct SurfaceVertexGpu {
@@ -164,7 +211,18 @@ struct ConventionalVertexGpu {
 
 #ifdef __cplusplus
 static_assert(sizeof(ConventionalVertexGpu) == 32);
+static_assert(sizeof(WaveGpu) == 16);
 static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
+// std430 offsets of FrameUniforms (a vec3 starts a 16-byte slot; the scalar after it fills it).
+static_assert(offsetof(FrameUniforms, tanHalfFovX) == 12 && offsetof(FrameUniforms, right) == 16);
+static_assert(offsetof(FrameUniforms, maxDistance) == 44 && offsetof(FrameUniforms, nearPlane) == 60);
+static_assert(offsetof(FrameUniforms, sunRadiusInWater) == 76 && offsetof(FrameUniforms, ior) == 92);
+static_assert(offsetof(FrameUniforms, minExtinction) == 108 && offsetof(FrameUniforms, hgG) == 124);
+static_assert(offsetof(FrameUniforms, truncationBudget) == 140 && offsetof(FrameUniforms, maxWaveHeight) == 156);
+static_assert(offsetof(FrameUniforms, viewport) == 160 && offsetof(FrameUniforms, invViewport) == 168);
+static_assert(offsetof(FrameUniforms, surfaceSize) == 176 && offsetof(FrameUniforms, gridN) == 192);
+static_assert(offsetof(FrameUniforms, minPieces) == 208 && offsetof(FrameUniforms, shapeTolerance) == 224);
+static_assert(offsetof(FrameUniforms, depthB) == 236 && offsetof(FrameUniforms, waves) == 240);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
 static_assert(sizeof(HullVertexGpu) == 32);

@@ -26,7 +26,7 @@ void loadVolume(uint volume) {
   gF = vec3(v0.position.w, v1.position.w, v2.position.w);
   float c0 = length(cross(gE1, gE2));
   gInvC0 = 1.0 / c0;
-  float alpha = frame.toSun.w;
+  float alpha = frame.sunRadiusInWater;
   gEpsScale = kPi * alpha * alpha / (0.5 * c0);  // eps = min(gEpsScale s^2, kFocusEpsMax)
 }
 
@@ -41,13 +41,13 @@ void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
   vec3 th = tw / tl;
   vec3 cs = cross(gE1 + s * (gT1 - gT0), gE2 + s * (gT2 - gT0));
   float D = abs(dot(cs, th)) * gInvC0;
-  float eps = max(min(gEpsScale * s * s, kFocusEpsMax), 1e-8);
+  float eps = max(min(gEpsScale * s * s, kFocusEpsMax), kFocusEpsMin);
   float D2 = D * D, e2 = eps * eps;
   float Deff = sqrt(sqrt(D2 * D2 + e2 * e2));
   float f = dot(w, gF);
-  float p = phaseFunction(-dot(th, gView), kPhase, frame.scattering.w);
-  G = frame.sunIrradiance.rgb * frame.scattering.rgb * (p * f / Deff);
-  a = frame.extinction.rgb * (s * tl + lambda * gRayScale);
+  float p = phaseFunction(-dot(th, gView), kPhase, frame.hgG);
+  G = frame.sunIrradiance * frame.scattering * (p * f / Deff);
+  a = frame.extinction * (s * tl + lambda * gRayScale);
 }
 
 #endif

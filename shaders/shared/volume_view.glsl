@@ -5,12 +5,12 @@
 #define LIGHTSHAFTS_VOLUME_VIEW_GLSL
 
 vec3 toView(vec3 x) {
-  vec3 d = x - frame.eye.xyz;
-  return vec3(dot(frame.right.xyz, d), dot(frame.up.xyz, d), dot(frame.forward.xyz, d));
+  vec3 d = x - frame.eye;
+  return vec3(dot(frame.right, d), dot(frame.up, d), dot(frame.forward, d));
 }
 
 bool outsideFrustum(vec3 pts[6]) {
-  float tx = frame.eye.w * 1.01, ty = frame.right.w * 1.01;
+  float tx = frame.tanHalfFovX * kCullGuard, ty = frame.tanHalfFovY * kCullGuard;
   bool r = true, l = true, u = true, d = true, n = true;
   for (int i = 0; i < 6; ++i) {
     vec3 p = toView(pts[i]);
@@ -18,7 +18,7 @@ bool outsideFrustum(vec3 pts[6]) {
     l = l && -p.x > tx * p.z;
     u = u && p.y > ty * p.z;
     d = d && -p.y > ty * p.z;
-    n = n && p.z < frame.forward.w;
+    n = n && p.z < frame.nearPlane;
   }
   return r || l || u || d || n;
 }
@@ -29,10 +29,10 @@ bool outsideFrustum(vec3 pts[6]) {
 // all, or nothing); their intersection bounds the visible piece. Conservative: a cross-section
 // meeting every half-space need not meet the frustum, but nothing visible is cut.
 void trimToView(vec3 S[3], vec3 t[3], inout float sLo, inout float sHi) {
-  float tx = 1.05 * frame.eye.w, ty = 1.05 * frame.right.w;  // 5% margin against rounding
+  float tx = kTrimGuard * frame.tanHalfFovX, ty = kTrimGuard * frame.tanHalfFovY;
   for (int pl = 0; pl < 5; ++pl) {
     // inward plane in view space: dot(n, x) + w >= 0
-    vec4 P = pl == 0 ? vec4(0.0, 0.0, 1.0, -frame.forward.w)
+    vec4 P = pl == 0 ? vec4(0.0, 0.0, 1.0, -frame.nearPlane)
            : pl == 1 ? vec4(-1.0, 0.0, tx, 0.0)
            : pl == 2 ? vec4(1.0, 0.0, tx, 0.0)
            : pl == 3 ? vec4(0.0, -1.0, ty, 0.0)
@@ -41,7 +41,7 @@ void trimToView(vec3 S[3], vec3 t[3], inout float sLo, inout float sHi) {
     bool all = false;
     for (int k = 0; k < 3; ++k) {
       float a = dot(P.xyz, toView(S[k])) + P.w;
-      vec3 dv = vec3(dot(frame.right.xyz, t[k]), dot(frame.up.xyz, t[k]), dot(frame.forward.xyz, t[k]));
+      vec3 dv = vec3(dot(frame.right, t[k]), dot(frame.up, t[k]), dot(frame.forward, t[k]));
       float b = dot(P.xyz, dv);
       if (b > 0.0) lower = min(lower, -a / b);
       else if (b < 0.0) upper = max(upper, -a / b);
@@ -67,10 +67,10 @@ int splitLevels(vec3 S[3], vec3 t[3], float sLo, float sHi, out float levels[8],
   float c1 = dot(cross(e1, d2) + cross(d1, e2), tb);
   float c2 = dot(cross(d1, d2), tb);
   dpoly = vec3(c0, c1, c2);
-  if (frame.options.y != 0u) {
+  if (frame.splitFoci != 0u) {
     float roots[2];
     int nr = 0;
-    if (abs(c2) > 1e-12 * max(abs(c1), abs(c0))) {
+    if (abs(c2) > kLinearTolerance * max(abs(c1), abs(c0))) {
       float disc = c1 * c1 - 4.0 * c2 * c0;
       if (disc > 0.0) {
         float qq = -0.5 * (c1 + sign(c1) * sqrt(disc));
@@ -84,7 +84,7 @@ int splitLevels(vec3 S[3], vec3 t[3], float sLo, float sHi, out float levels[8],
     if (nr == 2 && roots[0] > roots[1]) {
       float tmp = roots[0]; roots[0] = roots[1]; roots[1] = tmp;
     }
-    float margin = 1e-3 * (sHi - sLo);
+    float margin = kFocusMargin * (sHi - sLo);
     for (int r = 0; r < nr; ++r)
       if (roots[r] > sLo + margin && roots[r] < sHi - margin) levels[numLevels++] = roots[r];
   }
@@ -134,7 +134,7 @@ bool pieceContains(vec3 A[3], vec3 T[3], float s0, float s1, vec3 x, float margi
 
 // The three surface vertices of volume v (two triangles per grid cell).
 uvec3 volumeVertices(uint v) {
-  uint n = frame.counts.x;
+  uint n = frame.gridN;
   uint cell = v / 2u, i = cell % (n - 1u), j = cell / (n - 1u);
   uint a = j * n + i;
   return (v % 2u) == 0u ? uvec3(a, a + 1u, a + n + 1u) : uvec3(a, a + n, a + n + 1u);

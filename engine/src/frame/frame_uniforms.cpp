@@ -8,7 +8,7 @@
 namespace lightshafts::frame {
 
 namespace {
-glm::vec4 v4(const Vec3& v, double w) { return {float(v[0]), float(v[1]), float(v[2]), float(w)}; }
+glm::vec3 v3(const Vec3& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 
 Vec3 normalized(Vec3 v) {
   const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -25,39 +25,55 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
   const Camera& cam = scene.camera;
   const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1], cam.lookAt[2] - cam.position[2]});
   const Vec3 r = normalized(cross(f, cam.up));
-  const Vec3 up = cross(r, f);
   const double tanY = std::tan(0.5 * cam.fovYDeg * kPi / 180.0);
-  const double tanX = tanY * double(width) / double(height);
-  u.eye = v4(cam.position, tanX);
-  u.right = v4(r, tanY);
-  u.up = v4(up, scene.render.maxDistance);
-  u.forward = v4(f, gpu::kNearPlane);
+  u.eye = v3(cam.position);
+  u.tanHalfFovX = float(tanY * double(width) / double(height));
+  u.right = v3(r);
+  u.tanHalfFovY = float(tanY);
+  u.up = v3(cross(r, f));
+  u.maxDistance = float(scene.render.maxDistance);
+  u.forward = v3(f);
+  u.nearPlane = gpu::kNearPlane;
   const SurfaceModel model(scene);
-  u.toSun = v4(model.toSun(), model.sunRadiusInWater());
-  u.sunIrradiance = v4(scene.sun.irradiance, scene.water.ior);
+  u.toSun = v3(model.toSun());
+  u.sunRadiusInWater = float(model.sunRadiusInWater());
+  u.sunIrradiance = v3(scene.sun.irradiance);
+  u.ior = float(scene.water.ior);
   Rgb c;
   for (int k = 0; k < 3; ++k) c[k] = scene.water.absorption[k] + scene.water.scattering[k];
-  u.extinction = v4(c, std::min({c[0], c[1], c[2]}));
-  u.scattering = v4(scene.water.scattering, scene.water.phase == PhaseModel::Isotropic ? 0.0 : scene.water.g);
-  u.ambient = v4(scene.water.ambient, std::log(1.0 / scene.render.tolerance));
-  u.sky = v4(scene.sky.radiance, model.maxHeight());
-  u.viewport = {float(width), float(height), 1.0f / float(width), 1.0f / float(height)};
+  u.extinction = v3(c);
+  u.minExtinction = float(std::min({c[0], c[1], c[2]}));
+  u.scattering = v3(scene.water.scattering);
+  u.hgG = float(scene.water.phase == PhaseModel::Isotropic ? 0.0 : scene.water.g);
+  u.ambient = v3(scene.water.ambient);
+  u.truncationBudget = float(std::log(1.0 / scene.render.tolerance));
+  u.sky = v3(scene.sky.radiance);
+  u.maxWaveHeight = float(model.maxHeight());
+  u.viewport = {float(width), float(height)};
+  u.invViewport = {1.0f / float(width), 1.0f / float(height)};
   const Surface& sf = scene.surface;
-  u.surface = {float(sf.size), float(sf.center[0]), float(sf.center[1]), float(sf.size / double(sf.resolution - 1))};
-  const uint32_t waveCount = uint32_t(std::min<size_t>(sf.waves.size(), gpu::kMaxWaves));  // == size: limits() is tied to kMaxWaves
-  u.counts = {sf.resolution, waveCount, 2 * (sf.resolution - 1) * (sf.resolution - 1), batchCapacity};
-  u.options = {std::max<uint32_t>(scene.render.segments, 1), scene.render.splitFoci ? 1u : 0u, 0u, 0u};
-  u.tuning = {float(scene.render.shapeTolerance), float(scene.render.focusTolerance), 0.0f, 0.0f};
+  u.surfaceSize = float(sf.size);
+  u.surfaceCenterX = float(sf.center[0]);
+  u.surfaceCenterY = float(sf.center[1]);
+  u.gridStep = float(sf.size / double(sf.resolution - 1));
+  u.gridN = sf.resolution;
+  u.waveCount = uint32_t(std::min<size_t>(sf.waves.size(), gpu::kMaxWaves));  // == size: limits() is tied to kMaxWaves
+  u.volumeCount = 2 * (sf.resolution - 1) * (sf.resolution - 1);
+  u.batchCapacity = batchCapacity;
+  u.minPieces = std::max<uint32_t>(scene.render.segments, 1);
+  u.splitFoci = scene.render.splitFoci ? 1u : 0u;
+  u.shapeTolerance = float(scene.render.shapeTolerance);
+  u.focusTolerance = float(scene.render.focusTolerance);
   if (depth) {
     // Host depth d -> view depth z = b / (d - a) (renderer.h: DepthTarget).
-    const double n = depth->zNear, f = depth->zFar;
-    double a = f > 0.0 ? f / (f - n) : 1.0, b = f > 0.0 ? -f * n / (f - n) : -n;
+    const double n = depth->zNear, fz = depth->zFar;
+    double a = fz > 0.0 ? fz / (fz - n) : 1.0, b = fz > 0.0 ? -fz * n / (fz - n) : -n;
     if (depth->reversed) a = 1.0 - a, b = -b;
-    u.tuning.z = float(a);
-    u.tuning.w = float(b);
-    u.options.z = depth->reversed ? 2u : 1u;
+    u.depthA = float(a);
+    u.depthB = float(b);
+    u.hostDepth = depth->reversed ? 2u : 1u;
   }
-  for (uint32_t i = 0; i < waveCount; ++i) {
+  for (uint32_t i = 0; i < u.waveCount; ++i) {
     const Wave& w = sf.waves[i];
     const double k = 2.0 * kPi / w.wavelength;
     const double phase = w.phaseDeg * kPi / 180.0 + std::sqrt(kGravity * k) * sf.time;
