@@ -40,9 +40,11 @@ inline constexpr PresetFile kPresetFiles[] = {
 ${bench_presets}};
 }  // namespace lightshafts::bench
 " @ONLY)
-add_executable(lightshafts-bench bench/main.cpp bench/config.cpp bench/report.cpp)
+# Its --json is written by Google Benchmark (libbenchmark-dev), bench/json_output.h.
+find_package(benchmark REQUIRED)
+add_executable(lightshafts-bench bench/main.cpp bench/config.cpp bench/report.cpp bench/json_output.cpp)
 target_include_directories(lightshafts-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(lightshafts-bench PRIVATE lightshafts_tool_common lightshafts_warnings)
+target_link_libraries(lightshafts-bench PRIVATE lightshafts_tool_common benchmark::benchmark lightshafts_warnings)
 
 # lightshafts-host-example: a host engine in miniature (its own instance, device, depth buffer and
 # object pipeline) that embeds the renderer; links the system Vulkan loader like a real host.

@@ -1,6 +1,7 @@
-// lightshafts-bench as a user runs it: a tiny sweep's JSON (Google Benchmark layout) holds every
-// pass of every configuration, the accuracy and compare modes report what they promise, and bad
-// flags or impossible sweeps exit 2 with one line naming the key, writing nothing.
+// lightshafts-bench as a user runs it: a tiny sweep's JSON, written by Google Benchmark, holds every
+// frame of every configuration with its pass times and counters, the accuracy and compare modes
+// report what they promise, and bad flags or impossible sweeps exit 2 with one line naming the
+// key, writing nothing.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -28,40 +29,67 @@ class BenchCli : public lightshafts::testing::TempDirTest {
   }
 };
 
-const char* kPasses[] = {"surface", "decomposition", "raster", "composite", "frame", "wall", "record"};
+// The configuration a libbenchmark row belongs to: its run name without what libbenchmark appends
+// ("/iterations:1/repeats:N/manual_time").
+std::string configurationOf(const json& row) {
+  const std::string n = row["run_name"];
+  return n.substr(0, n.find("/iterations:"));
+}
 
-TEST_F(BenchCli, TinySweepJsonHoldsEveryPassOfEveryConfiguration) {
+const char* kPassCounters[] = {"surface_ms", "decomposition_ms", "raster_ms", "composite_ms", "wall_ms", "record_ms"};
+
+TEST_F(BenchCli, TinySweepJsonIsGoogleBenchmarksOneBenchmarkPerConfiguration) {
   const fs::path out = dir_ / "b.json";
   const ToolRun r = runTool("lightshafts-bench", "--width 48 --height 32 --sweep grid=4,8 --sweep shader=full,trivial "
                                                  "--warmup 1 --reps 2 -q --json " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const json j = readJson(out);
-  ASSERT_TRUE(j.contains("context"));
-  EXPECT_FALSE(j["context"]["lightshafts_device"].get<std::string>().empty());
-  EXPECT_TRUE(j["context"].contains("lightshafts_driver"));
-  EXPECT_EQ(j["context"]["lightshafts_repetitions"], 2);
-  std::map<std::string, int> iterations;
-  std::map<std::string, json> medians;
+  // libbenchmark's context (it measures the CPUs), with the bench's entries added.
+  const json& ctx = j["context"];
+  for (const char* k : {"date", "host_name", "executable", "num_cpus", "mhz_per_cpu", "cpu_scaling_enabled", "caches",
+                        "library_build_type"})
+    EXPECT_TRUE(ctx.contains(k)) << k;
+  EXPECT_GT(ctx["num_cpus"].get<int>(), 0);
+  EXPECT_NE(ctx["executable"].get<std::string>().find("lightshafts-bench"), std::string::npos);
+  EXPECT_FALSE(ctx["lightshafts_device"].get<std::string>().empty());
+  EXPECT_TRUE(ctx.contains("lightshafts_driver"));
+  EXPECT_EQ(ctx["lightshafts_repetitions"], "2");
+  std::map<std::string, std::vector<json>> frames;              // iteration rows per configuration
+  std::map<std::string, std::map<std::string, json>> aggregates;  // per configuration, by aggregate name
   for (const json& b : j["benchmarks"]) {
     ASSERT_EQ(b["time_unit"], "ms");
     ASSERT_TRUE(b["real_time"].is_number());
-    EXPECT_GE(b["real_time"].get<double>(), 0.0) << b["name"];
-    if (b["run_type"] == "iteration") ++iterations[b["run_name"]];
-    else if (b["aggregate_name"] == "median") medians[b["run_name"]] = b;
+    // real_time is the manual time: the GPU frame time the bench measured.
+    ASSERT_NE(b["run_name"].get<std::string>().find("/manual_time"), std::string::npos) << b["run_name"];
+    if (b["run_type"] == "iteration") frames[configurationOf(b)].push_back(b);
+    else aggregates[configurationOf(b)][b["aggregate_name"]] = b;
   }
+  EXPECT_EQ(frames.size(), 4u);
   for (const char* grid : {"4", "8"})
-    for (const char* shader : {"full", "trivial"})
-      for (const char* pass : kPasses) {
-        const std::string name = std::string("default/grid:") + grid + "/shader:" + shader + "/" + pass;
-        EXPECT_EQ(iterations[name], 2) << name;
-        ASSERT_TRUE(medians.count(name)) << name;
+    for (const char* shader : {"full", "trivial"}) {
+      const std::string c = std::string("default/grid:") + grid + "/shader:" + shader;
+      ASSERT_EQ(frames[c].size(), 2u) << c;
+      for (const json& f : frames[c]) {
+        EXPECT_EQ(f["iterations"], 1) << c;
+        EXPECT_GT(f["real_time"].get<double>(), 0.0) << c;
+        for (const char* pass : kPassCounters) ASSERT_TRUE(f.contains(pass)) << c << " " << pass;
+        // The GPU frame lies inside the CPU wall time around submit + wait (in ms, both).
+        EXPECT_LE(f["real_time"].get<double>(), 1.05 * f["wall_ms"].get<double>() + 1.0) << c;
       }
+      for (const char* agg : {"mean", "median", "stddev", "cv", "min", "max"}) ASSERT_TRUE(aggregates[c].count(agg)) << c << " " << agg;
+      const double a = frames[c][0]["real_time"], b = frames[c][1]["real_time"];
+      EXPECT_NEAR(aggregates[c]["median"]["real_time"].get<double>(), 0.5 * (a + b), 1e-9 * (a + b)) << c;
+      EXPECT_DOUBLE_EQ(aggregates[c]["min"]["real_time"].get<double>(), std::min(a, b)) << c;
+      EXPECT_DOUBLE_EQ(aggregates[c]["max"]["real_time"].get<double>(), std::max(a, b)) << c;
+    }
   // Counters that explain the time: the same geometry whatever the fragment shader, more of it on
-  // the finer grid, and a GPU frame that took time.
+  // the finer grid.
+  auto median = [&](const char* grid, const char* shader) -> const json& {
+    return aggregates[std::string("default/grid:") + grid + "/shader:" + shader]["median"];
+  };
   for (const char* grid : {"4", "8"}) {
-    const json& full = medians[std::string("default/grid:") + grid + "/shader:full/frame"];
-    const json& triv = medians[std::string("default/grid:") + grid + "/shader:trivial/frame"];
-    EXPECT_GT(full["real_time"].get<double>(), 0.0);
+    const json& full = median(grid, "full");
+    const json& triv = median(grid, "trivial");
     EXPECT_GT(full["triangles"].get<double>(), 0.0);
     EXPECT_EQ(full["triangles"], triv["triangles"]);
     EXPECT_EQ(full["volumes"], 2 * (std::stoi(grid) - 1) * (std::stoi(grid) - 1));
@@ -69,8 +97,7 @@ TEST_F(BenchCli, TinySweepJsonHoldsEveryPassOfEveryConfiguration) {
     EXPECT_GT(full["fragments_shaded"].get<double>(), 0.0);
     EXPECT_EQ(full["fragments_shaded"], triv["fragments_shaded"]);
   }
-  EXPECT_GT(medians["default/grid:8/shader:full/frame"]["triangles"].get<double>(),
-            medians["default/grid:4/shader:full/frame"]["triangles"].get<double>());
+  EXPECT_GT(median("8", "full")["triangles"].get<double>(), median("4", "full")["triangles"].get<double>());
   // A two-point grid sweep yields scaling fits.
   ASSERT_TRUE(j["lightshafts"]["fits"].is_array());
   EXPECT_FALSE(j["lightshafts"]["fits"].empty());
@@ -87,9 +114,8 @@ TEST_F(BenchCli, AccuracyReportsErrorAgainstTheReferenceAndAParetoFront) {
   const json j = readJson(out);
   int pareto = 0, frames = 0;
   for (const json& b : j["benchmarks"]) {
-    if (b["run_type"] != "aggregate" || b["aggregate_name"] != "median") continue;
-    const std::string n = b["run_name"];
-    if (n.size() < 6 || n.substr(n.size() - 6) != "/frame") continue;
+    const std::string n = configurationOf(b);
+    ASSERT_EQ(b["run_type"], "iteration") << n << ": one frame per configuration, no aggregates";
     ++frames;
     ASSERT_TRUE(b.contains("relative_rmse")) << n;
     const double e = b["relative_rmse"];
@@ -101,6 +127,7 @@ TEST_F(BenchCli, AccuracyReportsErrorAgainstTheReferenceAndAParetoFront) {
   }
   EXPECT_EQ(frames, 2);
   EXPECT_GE(pareto, 1);
+  EXPECT_NE(j["context"]["lightshafts_reference"].get<std::string>().find("CPU reference"), std::string::npos);
 }
 
 TEST_F(BenchCli, CompareReportsRatiosOfInterleavedRuns) {

@@ -14,13 +14,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "bench/config.h"
+#include "bench/json_output.h"
 #include "bench/report.h"
 #include "common/cli.h"
 #include "common/image_io.h"
@@ -207,61 +207,80 @@ void measureError(BenchResult& r, const ImageRgb& image, const ImageRgb& ref, do
   r.meanRatio = m.meanB > 0 ? m.meanA / m.meanB : 0.0;
 }
 
-int run(const Options& o, std::vector<Job> jobs, char** argv) {
+// Per preset, the grid of its reference: the finest grid measured, or --reference-grid.
+std::map<std::string, uint32_t> referenceGrids(const Options& o, const std::vector<Job>& jobs) {
+  std::map<std::string, uint32_t> grids;
+  for (const Job& j : jobs) grids[j.config.preset] = std::max(grids[j.config.preset], o.referenceGrid.value_or(j.scene.surface.resolution));
+  return grids;
+}
+
+void writeJson(const Options& o, char* argv0, Contexts& contexts, const References& refs, const std::vector<BenchResult>& results,
+               const nlohmann::json& extras) {
+  if (o.json.empty()) return;
+  const nlohmann::json settings = {{"presets", o.presets}, {"sweeps", o.sweeps}, {"compare", o.compare}, {"accuracy", o.accuracy},
+                                   {"crossings", o.crossings}};
+  const RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), o.warmup, o.reps, refs.note(), settings};
+  writeBenchmarkJson(o.json, argv0, results, info, extras);
+  if (!o.render.quiet) std::fprintf(stderr, "wrote %s\n", o.json.c_str());
+}
+
+// Prints the B/A ratios of every quantity (of the medians, and the spread of the per-pair ratios)
+// and returns them for the JSON.
+nlohmann::json printRatios(const BenchResult& a, const BenchResult& b, int reps) {
+  std::printf("\nratio B/A (B = %s, A = %s), %d interleaved pairs:\n", b.config.label().c_str(), a.config.label().c_str(), reps);
+  nlohmann::json ratios = nlohmann::json::array();
+  for (size_t q = 0; q < quantityNames().size(); ++q) {
+    std::vector<double> pair;
+    for (int i = 0; i < reps; ++i) {
+      const double x = quantity(a.samples[i], q), y = quantity(b.samples[i], q);
+      if (x > 0) pair.push_back(y / x);
+    }
+    const double ma = a.stat(q).median, mb = b.stat(q).median;
+    if (!(ma > 0)) continue;
+    const Stat ps = statOf(pair);
+    std::printf("  %-13s %.3f  (per-pair ratios: median %.3f, min %.3f, max %.3f)\n", quantityNames()[q].c_str(), mb / ma, ps.median,
+                ps.min, ps.max);
+    ratios.push_back({{"quantity", quantityNames()[q]}, {"ratio_of_medians", mb / ma}, {"pair_median", ps.median}, {"pair_min", ps.min},
+                      {"pair_max", ps.max}});
+  }
+  return ratios;
+}
+
+// --compare: interleaved A/B. Warm both, then A B A B ... so that drifts of a shared machine hit both.
+int runCompare(const Options& o, const std::vector<Job>& jobs, char* argv0) {
   Contexts contexts(o);
   References refs(o);
-  std::vector<BenchResult> results;
-  std::map<std::string, uint32_t> refGrid;  // per preset: the finest grid measured (or --reference-grid)
-  for (const Job& j : jobs) refGrid[j.config.preset] = std::max(refGrid[j.config.preset], o.referenceGrid.value_or(j.scene.surface.resolution));
+  std::map<std::string, uint32_t> refGrid = referenceGrids(o, jobs);
   const bool tty = !o.render.quiet;
-
-  if (!o.compare.empty()) {
-    // Interleaved A/B: warm both, then A B A B ... so that drifts of a shared machine hit both.
-    Bench a(jobs[0], contexts), b(jobs[1], contexts);
-    for (int i = 0; i < o.warmup; ++i) a.frame(false), b.frame(false);
-    for (int i = 0; i < o.reps; ++i) {
-      a.frame(true);
-      b.frame(true);
-      if (tty) std::fprintf(stderr, "\rcompare: pair %d/%d: %.1f ms vs %.1f ms", i + 1, o.reps, a.result.samples.back().gpu.frame,
-                            b.result.samples.back().gpu.frame);
-    }
-    if (tty) std::fprintf(stderr, "\n");
-    if (o.crossings) a.countCrossings(), b.countCrossings();
-    contexts.checkValidation();
-    if (o.accuracy) {
-      const ImageRgb& ra = refs.get(a.job.scene, refGrid[a.job.config.preset]);
-      measureError(a.result, a.lastImage, ra, o.threshold);
-      measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
-    }
-    results = {a.result, b.result};
-    printTable(results, o.accuracy);
-    std::printf("\nratio B/A (B = %s, A = %s), %d interleaved pairs:\n", b.result.config.label().c_str(), a.result.config.label().c_str(), o.reps);
-    nlohmann::json cmp = nlohmann::json::array();
-    for (size_t q = 0; q < quantityNames().size(); ++q) {
-      std::vector<double> pair;
-      for (int i = 0; i < o.reps; ++i) {
-        const double x = quantity(a.result.samples[i], q), y = quantity(b.result.samples[i], q);
-        if (x > 0) pair.push_back(y / x);
-      }
-      const double ma = a.result.stat(q).median, mb = b.result.stat(q).median;
-      if (!(ma > 0)) continue;
-      const Stat ps = statOf(pair);
-      std::printf("  %-13s %.3f  (per-pair ratios: median %.3f, min %.3f, max %.3f)\n", quantityNames()[q].c_str(), mb / ma,
-                  ps.median, ps.min, ps.max);
-      cmp.push_back({{"quantity", quantityNames()[q]}, {"ratio_of_medians", mb / ma}, {"pair_median", ps.median},
-                     {"pair_min", ps.min}, {"pair_max", ps.max}});
-    }
-    if (!o.json.empty()) {
-      RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), argv[0], o.warmup, o.reps, refs.note(), {}};
-      nlohmann::json j = toGoogleBenchmarkJson(results, {}, info);
-      j["lightshafts"]["compare"] = {{"a", a.result.config.name()}, {"b", b.result.config.name()}, {"ratios", cmp}};
-      const std::string tmp = o.json + ".tmp";
-      std::ofstream(tmp) << j.dump(2) << "\n";
-      std::filesystem::rename(tmp, o.json);
-    }
-    return 0;
+  Bench a(jobs[0], contexts), b(jobs[1], contexts);
+  for (int i = 0; i < o.warmup; ++i) a.frame(false), b.frame(false);
+  for (int i = 0; i < o.reps; ++i) {
+    a.frame(true);
+    b.frame(true);
+    if (tty) std::fprintf(stderr, "\rcompare: pair %d/%d: %.1f ms vs %.1f ms", i + 1, o.reps, a.result.samples.back().gpu.frame,
+                          b.result.samples.back().gpu.frame);
   }
+  if (tty) std::fprintf(stderr, "\n");
+  if (o.crossings) a.countCrossings(), b.countCrossings();
+  contexts.checkValidation();
+  if (o.accuracy) {
+    measureError(a.result, a.lastImage, refs.get(a.job.scene, refGrid[a.job.config.preset]), o.threshold);
+    measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+  }
+  const std::vector<BenchResult> results = {a.result, b.result};
+  printTable(results, o.accuracy);
+  const nlohmann::json ratios = printRatios(a.result, b.result, o.reps);
+  writeJson(o, argv0, contexts, refs, results, {{"compare", {{"a", a.result.config.name()}, {"b", b.result.config.name()}, {"ratios", ratios}}}});
+  return 0;
+}
 
+// The sweeps: one configuration after the other, then the Pareto front, the fits and the outputs.
+int runSweep(const Options& o, const std::vector<Job>& jobs, char* argv0) {
+  Contexts contexts(o);
+  References refs(o);
+  std::map<std::string, uint32_t> refGrid = referenceGrids(o, jobs);
+  const bool tty = !o.render.quiet;
+  std::vector<BenchResult> results;
   for (size_t n = 0; n < jobs.size(); ++n) {
     Bench b(jobs[n], contexts);
     for (int i = 0; i < o.warmup; ++i) b.frame(false);
@@ -282,22 +301,7 @@ int run(const Options& o, std::vector<Job> jobs, char** argv) {
   const std::vector<Fit> fits = fitScaling(results);
   printTable(results, o.accuracy);
   printFits(fits);
-  if (!o.json.empty()) {
-    RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), argv[0], o.warmup, o.reps, refs.note(), {}};
-    nlohmann::json settings;
-    settings["presets"] = o.presets;
-    settings["sweeps"] = o.sweeps;
-    settings["accuracy"] = o.accuracy;
-    info.settings = settings;
-    const std::string tmp = o.json + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << toGoogleBenchmarkJson(results, fits, info).dump(2) << "\n";
-      if (!out) throw std::runtime_error("cannot write " + o.json);
-    }
-    std::filesystem::rename(tmp, o.json);
-    if (tty) std::fprintf(stderr, "wrote %s\n", o.json.c_str());
-  }
+  writeJson(o, argv0, contexts, refs, results, {{"fits", fitsToJson(fits)}});
   if (!o.plot.empty()) {
     if (o.accuracy) plotPareto(o.plot, results);
     else plotScaling(o.plot, fits);
@@ -425,7 +429,7 @@ int main(int argc, char** argv) {
                     " would take hours; use sizes up to 4 Mpixel");
 
   try {
-    return run(o, std::move(jobs), argv);
+    return o.compare.empty() ? runSweep(o, jobs, argv[0]) : runCompare(o, jobs, argv[0]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
     return 1;

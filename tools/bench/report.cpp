@@ -2,17 +2,13 @@
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
-#include <thread>
 
 namespace lightshafts::bench {
 
@@ -174,103 +170,6 @@ void printFits(const std::vector<Fit>& fits) {
   for (const Fit& f : fits)
     std::printf("  %-8s %-13s ~ %s^%.2f   (%zu points, %s)\n", f.preset.c_str(), f.quantity.c_str(),
                 f.key == "grid" ? "N" : "pixels", f.exponent, f.points.size(), f.fixed.c_str());
-}
-
-nlohmann::json toGoogleBenchmarkJson(const std::vector<Result>& results, const std::vector<Fit>& fits, const RunInfo& info) {
-  using nlohmann::json;
-  json ctx;
-  char date[64];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%S%z", std::localtime(&now));
-  char host[256] = {};
-  ::gethostname(host, sizeof host - 1);
-  ctx["date"] = date;
-  ctx["host_name"] = host;
-  ctx["executable"] = info.executable;
-  ctx["num_cpus"] = std::thread::hardware_concurrency();
-  ctx["mhz_per_cpu"] = 0;
-  ctx["cpu_scaling_enabled"] = false;
-  ctx["caches"] = json::array();
-  double load[3] = {0, 0, 0};
-  if (::getloadavg(load, 3) == 3) ctx["load_avg"] = {load[0], load[1], load[2]};
-  ctx["library_build_type"] = "release";
-  ctx["lightshafts_device"] = info.device;
-  ctx["lightshafts_driver"] = info.driver;
-  ctx["lightshafts_warmup_frames"] = info.warmup;
-  ctx["lightshafts_repetitions"] = info.repetitions;
-  ctx["lightshafts_settings"] = info.settings;
-  if (!info.referenceNote.empty()) ctx["lightshafts_reference"] = info.referenceNote;
-
-  json benches = json::array();
-  int family = 0;
-  for (const Result& r : results) {
-    for (size_t q = 0; q < quantityNames().size(); ++q, ++family) {
-      const std::string name = r.config.name() + "/" + quantityNames()[q];
-      auto base = [&](json& b) {
-        b["name"] = name;
-        b["family_index"] = family;
-        b["per_family_instance_index"] = 0;
-        b["run_name"] = name;
-        b["repetitions"] = int(r.samples.size());
-        b["threads"] = 1;
-        b["time_unit"] = "ms";
-        if (q == 4) {  // counters ride on the frame entries
-          b["volumes"] = r.counters.volumes;
-          b["volumes_kept"] = r.counters.volumesKept;
-          b["triangles"] = r.counters.triangles;
-          b["vertices"] = 3.0 * r.counters.triangles;
-          b["batches"] = r.counters.batches;
-          if (r.counters.pixels > 0) {
-            b["crossings_per_pixel"] = r.counters.crossings / r.counters.pixels;
-            b["fragments_per_pixel"] = r.counters.coveredFragments / r.counters.pixels;
-            if (r.counters.crossings > 0) b["fragments_per_crossing"] = r.counters.coveredFragments / r.counters.crossings;
-            if (r.counters.statistics && r.counters.crossings > 0)
-              b["invocations_per_crossing"] = double(r.counters.fragments) / r.counters.crossings;
-          }
-          if (r.counters.statistics) {
-            b["fragments_shaded"] = double(r.counters.fragments);
-            b["primitives_rasterised"] = double(r.counters.primitives);
-          }
-          if (r.relativeRmse) {
-            b["relative_rmse"] = *r.relativeRmse;
-            b["mean_over_reference"] = r.meanRatio.value_or(0.0);
-            b["pareto"] = r.pareto ? 1 : 0;
-          }
-        }
-      };
-      for (size_t k = 0; k < r.samples.size(); ++k) {
-        json b;
-        base(b);
-        b["run_type"] = "iteration";
-        b["repetition_index"] = int(k);
-        b["iterations"] = 1;
-        b["real_time"] = quantity(r.samples[k], q);
-        b["cpu_time"] = quantity(r.samples[k], q);
-        benches.push_back(b);
-      }
-      const Stat st = r.stat(q);
-      for (auto [agg, v] : {std::pair{"median", st.median}, {"min", st.min}, {"max", st.max}, {"mean", st.mean}}) {
-        json b;
-        base(b);
-        b["name"] = name + "_" + agg;
-        b["run_type"] = "aggregate";
-        b["aggregate_name"] = agg;
-        b["aggregate_unit"] = "time";
-        b["iterations"] = int(r.samples.size());
-        b["real_time"] = v;
-        b["cpu_time"] = v;
-        benches.push_back(b);
-      }
-    }
-  }
-  json fitsJson = json::array();
-  for (const Fit& f : fits) {
-    json p = json::array();
-    for (auto [x, y] : f.points) p.push_back({x, y});
-    fitsJson.push_back({{"preset", f.preset}, {"key", f.key}, {"x", f.xMeaning}, {"quantity", f.quantity}, {"fixed", f.fixed},
-                        {"exponent", f.exponent}, {"points", p}});
-  }
-  return {{"context", ctx}, {"benchmarks", benches}, {"lightshafts", {{"fits", fitsJson}}}};
 }
 
 // ---- plots ------------------------------------------------------------------------------------

@@ -1,8 +1,6 @@
-// lightshafts-bench: measured samples, their statistics, and the outputs (table, Google Benchmark
-// JSON, scaling fits, Pareto front, plots).
+// lightshafts-bench: measured samples, their statistics, and the outputs (table, scaling fits,
+// Pareto front, plots; the JSON is bench/json_output.h).
 #pragma once
-
-#include <nlohmann/json.hpp>
 
 #include <optional>
 #include <string>
@@ -62,16 +60,8 @@ void markPareto(std::vector<Result>& results);
 // of results that differ only in that key (>= 2 distinct values).
 std::vector<Fit> fitScaling(const std::vector<Result>& results);
 
-struct RunInfo {
-  std::string device, driver, executable;
-  int warmup = 0, repetitions = 0;
-  std::string referenceNote;  // how the reference was made (--accuracy)
-  nlohmann::json settings;    // the command line's options
-};
-
 void printTable(const std::vector<Result>& results, bool accuracy);
 void printFits(const std::vector<Fit>& fits);
-nlohmann::json toGoogleBenchmarkJson(const std::vector<Result>& results, const std::vector<Fit>& fits, const RunInfo& info);
 
 // Plots (PNG, OpenImageIO drawing): error vs time with the Pareto front per preset, or time vs the
 // scaled key. Labels need a TrueType font (fonts-dejavu-core); without one the plot has no text.
