@@ -67,7 +67,16 @@ if(cli_sources AND LIGHTSHAFTS_BUILD_TOOLS)
   include(${PROJECT_SOURCE_DIR}/third_party/openimageio/FindOpenImageIOFixed.cmake)
   target_link_libraries(lightshafts_cli_tests PRIVATE lightshafts_test_support GTest::gtest_main nlohmann_json::nlohmann_json
     OpenImageIO::OpenImageIO lightshafts_warnings)
-  target_compile_definitions(lightshafts_cli_tests PRIVATE LIGHTSHAFTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # tools/plot.py's test runs Debian's python3 (where apt puts python3-matplotlib) before any other on
+  # PATH (a pyenv's, say); it is skipped where that python3 has no matplotlib.
+  find_program(LIGHTSHAFTS_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(LIGHTSHAFTS_PYTHON3 python3)
+  set(cli_python3 "")
+  if(LIGHTSHAFTS_PYTHON3)
+    set(cli_python3 "${LIGHTSHAFTS_PYTHON3}")
+  endif()
+  target_compile_definitions(lightshafts_cli_tests PRIVATE LIGHTSHAFTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LIGHTSHAFTS_PYTHON3="${cli_python3}")
   add_dependencies(lightshafts_cli_tests lightshafts-render VkLayer_lightshafts_fault)
   foreach(tool lightshafts-compare lightshafts-bench lightshafts-host-example)
     if(TARGET ${tool})

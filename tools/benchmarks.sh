@@ -1,31 +1,44 @@
 #!/usr/bin/env bash
 # Reruns every measurement of docs/benchmarks.md with lightshafts-bench and writes the raw results
-# (Google Benchmark JSON + the printed tables) to OUT_DIR and the plots to docs/images/.
+# (Google Benchmark JSON + the printed tables) to OUT_DIR, the figures' data to docs/data/ and the
+# figures (tools/plot.py, python3-matplotlib) to docs/images/.
 # Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about 30 minutes on lavapipe with 2 cores)
-# Single steps: STEPS="paper scaling" tools/benchmarks.sh
+# Single steps: STEPS="paper scaling" tools/benchmarks.sh; STEPS=figures redraws the figures from
+# docs/data without measuring. PYTHON: the python3 with matplotlib (default python3).
 set -euo pipefail
 build=${1:-build}; out=${2:-bench-results}
-steps=${STEPS:-"paper scaling pareto batches"}
+steps=${STEPS:-"paper scaling pareto batches figures"}
 mkdir -p "$out" "$out/ref-cache"
 b="$build/bin/lightshafts-bench"
+plot() { "${PYTHON:-python3}" tools/plot.py "$@"; }
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 for step in $steps; do
   case $step in
   paper)  # the paper's frame: 256^2 grid (131,072 triangles), 640x480; with the trivial shader beside it
     "$b" --resolution 256 --sweep shader=full,trivial --warmup 1 --reps 3 --json "$out/paper.json" | tee "$out/paper.txt" ;;
   scaling)  # cost growth with grid size and with image size
-    "$b" --width 320 --height 240 --sweep grid=32,64,128,256,512 --warmup 1 --reps 3 --json "$out/grid.json" \
-      --plot docs/images/bench-grid-scaling.png | tee "$out/grid.txt"
+    "$b" --width 320 --height 240 --sweep grid=32,64,128,256,512 --warmup 1 --reps 3 --json "$out/grid.json" | tee "$out/grid.txt"
     "$b" --resolution 128 --sweep size=160x120,320x240,640x480,1280x720 --warmup 1 --reps 3 --json "$out/size.json" \
-      --plot docs/images/bench-size-scaling.png | tee "$out/size.txt" ;;
+      | tee "$out/size.txt"
+    cp "$out/grid.json" docs/data/bench-grid.json
+    cp "$out/size.json" docs/data/bench-size.json ;;
   pareto)  # error vs time for three scenes against a reference on a 2x finer grid
     "$b" --preset default,calm,choppy --width 240 --height 180 --sweep grid=32,64,128 \
       --sweep shape_tolerance=0.5,100 --sweep quadrature=closed_form,gauss2 --warmup 1 --reps 2 \
-      --accuracy --reference-grid 256 --reference-cache "$out/ref-cache" --json "$out/pareto.json" \
-      --plot docs/images/bench-pareto.png | tee "$out/pareto.txt" ;;
+      --accuracy --reference-grid 256 --reference-cache "$out/ref-cache" --json "$out/pareto.json" | tee "$out/pareto.txt"
+    cp "$out/pareto.json" docs/data/bench-pareto.json ;;
   batches)  # the cost of splitting the paper-size frame into more batches (interleaved A/B)
     "$b" --resolution 256 --warmup 1 --reps 3 --compare vertex_budget=128 vertex_budget=32 \
       --json "$out/batches.json" | tee "$out/batches.txt" ;;
-  *) echo "unknown step $step (paper, scaling, pareto, batches)" >&2; exit 2 ;;
+  figures)  # every plot of docs/images, from docs/data (paper-table.tsv: tools/paper_table.sh's table)
+    plot scaling docs/data/bench-grid.json docs/images/bench-grid-scaling.png \
+      --title "GPU time against the surface grid N (default scene, 320 × 240)"
+    plot scaling docs/data/bench-size.json docs/images/bench-size-scaling.png \
+      --title "GPU time against the image size (default scene, 128² grid)"
+    plot pareto docs/data/bench-pareto.json docs/images/bench-pareto.png \
+      --title "Error against frame time (240 × 180, reference on a 256² grid)"
+    plot paper-table docs/data/paper-table.tsv docs/images/paper-table.png \
+      --title "The conventional method (K slabs) against the proposed method (default scene, 256² grid)" ;;
+  *) echo "unknown step $step (paper, scaling, pareto, batches, figures)" >&2; exit 2 ;;
   esac
 done

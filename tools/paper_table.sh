@@ -15,8 +15,10 @@
 #
 # Writes OUT_DIR/table.tsv (one row per method and slab count: median frame time, CPU prepare,
 # GPU frame, raster, pieces (tetrahedra, or the proposed method's sub-volume triangles), relative RMSE and mean ratio against the reference), the images,
-# and the raw stderr lines of every run (OUT_DIR/log.txt). Needs lightshafts-render,
-# lightshafts-compare (BUILD_DIR/bin) and iinfo (openimageio-tools) for the image means.
+# its plot OUT_DIR/table.png (tools/plot.py paper-table) and the raw stderr lines of every run
+# (OUT_DIR/log.txt). Needs lightshafts-render, lightshafts-compare (BUILD_DIR/bin), iinfo
+# (openimageio-tools) for the image means and, for the plot, python3-matplotlib (PYTHON: the
+# python3 that has it, default python3).
 set -euo pipefail
 BUILD=${1:-build}
 OUT=${2:-paper-table-out}
@@ -79,4 +81,5 @@ run proposed 0 "${SCENE_ARGS[@]}" --method proposed
 "$R" "${SCENE_ARGS[@]}" --print-scene | sed 's/"split_foci": true/"split_foci": false/' > "$OUT/unsplit.json"
 run proposed-unsplit 0 --scene "$OUT/unsplit.json" --method proposed --shape-tolerance 100 --focus-tolerance 100
 for k in $SLABS; do run conventional "$k" "${SCENE_ARGS[@]}" --method conventional; done
-echo "wrote $OUT/table.tsv"
+"${PYTHON:-python3}" "$(dirname "$0")/plot.py" paper-table "$OUT/table.tsv" "$OUT/table.png"
+echo "wrote $OUT/table.tsv and $OUT/table.png"

@@ -105,12 +105,10 @@ TEST_F(BenchCli, TinySweepJsonIsGoogleBenchmarksOneBenchmarkPerConfiguration) {
 }
 
 TEST_F(BenchCli, AccuracyReportsErrorAgainstTheReferenceAndAParetoFront) {
-  const fs::path out = dir_ / "a.json", plot = dir_ / "a.png";
+  const fs::path out = dir_ / "a.json";
   const ToolRun r = runTool("lightshafts-bench", "--width 24 --height 16 --resolution 4 --sweep quadrature=closed_form,gauss2 "
-                                                 "--warmup 0 --reps 1 -q --accuracy --json " + out.string() + " --plot " +
-                                                     plot.string());
+                                                 "--warmup 0 --reps 1 -q --accuracy --json " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_TRUE(fs::exists(plot));
   const json j = readJson(out);
   int pareto = 0, frames = 0;
   for (const json& b : j["benchmarks"]) {
@@ -181,7 +179,7 @@ TEST_F(BenchCli, BadFlagsAndImpossibleSweepsExit2WithOneLineAndNoOutput) {
 TEST_F(BenchCli, HelpListsEveryOptionAndKey) {
   const ToolRun r = runTool("lightshafts-bench", "--help");
   ASSERT_EQ(r.code, 0);
-  for (const char* s : {"--sweep", "--json", "--plot", "--accuracy", "--reference-grid", "--reference-cache", "--compare", "--warmup",
+  for (const char* s : {"--sweep", "--json", "tools/plot.py", "--accuracy", "--reference-grid", "--reference-cache", "--compare", "--warmup",
                         "--reps", "--preset", "--scene", "--list", "grid", "size", "method", "quadrature", "shape_tolerance",
                         "focus_tolerance", "segments", "split_foci", "slabs", "target", "shader", "vertex_budget", "calm", "choppy", "lookup"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;

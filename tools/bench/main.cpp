@@ -4,7 +4,8 @@
 // triangles, fragments shaded), and optionally the error against the CPU reference.
 //
 //   lightshafts-bench --sweep grid=32,64,128 --sweep size=320x240,640x480 --json out.json
-//   lightshafts-bench --preset calm,choppy --sweep shape_tolerance=0.25,0.5,1,4 --accuracy --plot p.png
+//   lightshafts-bench --preset calm,choppy --sweep shape_tolerance=0.25,0.5,1,4 --accuracy --json p.json
+//   tools/plot.py pareto p.json p.png
 //   lightshafts-bench --compare quadrature=closed_form quadrature=gauss4
 //
 // Exit codes: 0 ok, 2 bad input (flags, sweeps, scene), 1 a failure while rendering or writing.
@@ -16,6 +17,8 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,7 +43,7 @@ struct Options {
   std::vector<std::string> sweeps;
   std::vector<std::string> compare;
   int warmup = 1, reps = 5;
-  std::string json, plot, referenceCache;
+  std::string json, referenceCache;
   bool accuracy = false, list = false, crossings = false;
   std::optional<uint32_t> referenceGrid;
   double threshold = 0.01;
@@ -302,42 +305,51 @@ int runSweep(const Options& o, const std::vector<Job>& jobs, char* argv0) {
   printTable(results, o.accuracy);
   printFits(fits);
   writeJson(o, argv0, contexts, refs, results, {{"fits", fitsToJson(fits)}});
-  if (!o.plot.empty()) {
-    if (o.accuracy) plotPareto(o.plot, results);
-    else plotScaling(o.plot, fits);
-    if (tty) std::fprintf(stderr, "wrote %s\n", o.plot.c_str());
-  }
   return 0;
 }
 
-}  // namespace
+// Bad input found before anything runs: one line naming it, exit 2.
+struct BadInput : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
-int main(int argc, char** argv) {
+std::string knobList() {
   std::string keys;
-  for (const Knob& k : knobs()) keys += "  " + std::string(k.key) + std::string(std::max<int>(1, 16 - int(std::string(k.key).size())), ' ') + k.values + ": " + k.meaning + "\n";
+  for (const Knob& k : knobs())
+    keys += "  " + std::string(k.key) + std::string(std::max<int>(1, 16 - int(std::string(k.key).size())), ' ') + k.values + ": " +
+            k.meaning + "\n";
+  return keys;
+}
+
+std::string presetList() {
   std::string presets;
   for (const std::string& p : presetNames()) presets += (presets.empty() ? "" : ", ") + p;
-  CLI::App app{
-      "lightshafts-bench: times frames of the GPU methods through the public Renderer API.\n"
-      "Each configuration renders --warmup untimed frames, then --reps timed ones; reported are the\n"
-      "min/median/max of per-pass GPU times (timestamp queries), the CPU wall time around submit+wait,\n"
-      "the CPU time in Renderer::record, and counters (volumes kept, sub-volume triangles, fragments\n"
-      "shaded by the shafts pass from pipeline statistics).\n"
-      "Sweepable keys (--sweep key=v1,v2,...; several sweeps form their cartesian product):\n" +
-          keys + "Presets: " + presets +
-          " (docs/scenes/*.json are embedded).\n"
-          "Exit codes: 0 ok, 2 bad input, 1 failure while rendering or writing.",
-      "lightshafts-bench"};
+  return presets;
+}
+
+std::string helpText() {
+  return "lightshafts-bench: times frames of the GPU methods through the public Renderer API.\n"
+         "Each configuration renders --warmup untimed frames, then --reps timed ones; reported are the\n"
+         "min/median/max of per-pass GPU times (timestamp queries), the CPU wall time around submit+wait,\n"
+         "the CPU time in Renderer::record, and counters (volumes kept, sub-volume triangles, fragments\n"
+         "shaded by the shafts pass from pipeline statistics). tools/plot.py draws the --json file.\n"
+         "Sweepable keys (--sweep key=v1,v2,...; several sweeps form their cartesian product):\n" +
+         knobList() + "Presets: " + presetList() +
+         " (docs/scenes/*.json are embedded).\n"
+         "Exit codes: 0 ok, 2 bad input, 1 failure while rendering or writing.";
+}
+
+void addOptions(CLI::App& app, Options& o) {
   app.set_version_flag("--version", "lightshafts-bench 0.1.0");
-  Options o;
   tools::addSceneOptions(app, o.render);
   app.remove_option(app.get_option("--repeat"));
   app.add_option("-p,--preset", o.presets, "Built-in scene(s), comma-separated (default: default); --scene replaces them")->delimiter(',');
   app.add_option("--sweep", o.sweeps, "key=v1,v2,... (repeatable; see the keys above)");
   app.add_option("--warmup", o.warmup, "Untimed frames per configuration (default 1)")->check(CLI::Range(0, 100));
   app.add_option("--reps", o.reps, "Timed frames per configuration (default 5)")->check(CLI::Range(1, 1000));
-  app.add_option("--json", o.json, "Write the results in Google Benchmark's JSON layout (its compare.py works on them)");
-  app.add_option("--plot", o.plot, "Write a PNG plot: error vs time with the Pareto front (--accuracy), else time vs grid/size");
+  app.add_option("--json", o.json,
+                 "Write the results as Google Benchmark JSON, through libbenchmark (its compare.py works on them;\n"
+                 "tools/plot.py draws them)");
   app.add_flag("--crossings", o.crossings,
                "Count exactly the sub-volumes each ray crosses (one extra frame per configuration) and report\n"
                "fragments per pixel, crossings per pixel, fragments / crossings and triangles per kept volume");
@@ -350,30 +362,18 @@ int main(int argc, char** argv) {
   app.add_option("--compare", o.compare, "A B: two configurations (key=v,key=v or 'defaults') run interleaved; prints B/A ratios")
       ->expected(2);
   app.add_flag("--list", o.list, "List presets and sweepable keys and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return tools::exitForParseError(app, e);
-  }
-  if (o.list) {
-    std::printf("presets: %s\nkeys:\n%s", presets.c_str(), keys.c_str());
-    return 0;
-  }
-  auto fail = [](const std::string& m) {
-    std::fprintf(stderr, "lightshafts-bench: %s\n", m.c_str());
-    return 2;
-  };
-  if (!tools::checkOutputPath(o.json, ".json", "--json") || !tools::checkOutputPath(o.plot, ".png", "--plot")) return 2;
-  if (!o.referenceCache.empty() && !std::filesystem::is_directory(o.referenceCache))
-    return fail("--reference-cache: \"" + o.referenceCache + "\" is not a directory");
-  if (!o.compare.empty() && !o.sweeps.empty()) return fail("--compare and --sweep cannot be combined");
+}
 
-  // Base scenes: --scene, or the presets; the scene flags (--width, --resolution, ...) apply to each.
-  std::vector<std::pair<std::string, Scene>> bases;
+using BaseScenes = std::vector<std::pair<std::string, Scene>>;
+
+// Base scenes: --scene, or the presets; the scene flags (--width, --resolution, ...) apply to each.
+// nullopt: --scene could not be read (resolveScene said why).
+std::optional<BaseScenes> baseScenes(Options& o) {
+  BaseScenes bases;
   if (!o.render.scenePath.empty()) {
-    if (!o.presets.empty()) return fail("--scene and --preset cannot be combined");
+    if (!o.presets.empty()) throw BadInput("--scene and --preset cannot be combined");
     auto s = tools::resolveScene(o.render, "lightshafts-bench");
-    if (!s) return 2;
+    if (!s) return std::nullopt;
     bases.push_back({std::filesystem::path(o.render.scenePath).stem().string(), *s});
   } else {
     if (o.presets.empty()) o.presets = {"default"};
@@ -382,54 +382,97 @@ int main(int argc, char** argv) {
       try {
         s = presetScene(p);
       } catch (const std::exception& e) {
-        return fail(std::string("--preset: ") + e.what());
+        throw BadInput(std::string("--preset: ") + e.what());
       }
       try {
         tools::applyOverrides(o.render, s);
       } catch (const std::exception& e) {
-        return fail(e.what());
+        throw BadInput(e.what());
       }
       bases.push_back({p, s});
     }
   }
   for (const auto& [name, s] : bases)
-    if (s.render.method == Method::Reference) return fail("--method reference: the bench times the GPU methods (use --accuracy for the reference)");
+    if (s.render.method == Method::Reference) throw BadInput("--method reference: the bench times the GPU methods (use --accuracy for the reference)");
+  return bases;
+}
 
-  // Configurations, all validated before anything runs.
+// The settings of each configuration: --compare's two, or the product of the sweeps.
+std::vector<std::vector<Setting>> combinations(const Options& o, size_t scenes) {
+  if (!o.compare.empty()) {
+    if (scenes != 1) throw BadInput("--compare takes one scene (one --preset or --scene)");
+    return {parseSettings(o.compare[0]), parseSettings(o.compare[1])};
+  }
+  std::vector<std::pair<std::string, std::vector<std::string>>> sweeps;
+  for (const std::string& text : o.sweeps) {
+    auto sw = parseSweep(text);
+    for (const auto& prev : sweeps)
+      if (prev.first == sw.first) throw BadInput("--sweep " + sw.first + ": swept twice");
+    sweeps.push_back(std::move(sw));
+  }
+  return product(sweeps);
+}
+
+// Configurations, all validated before anything runs.
+std::vector<Job> makeJobs(const Options& o, const BaseScenes& bases) {
   std::vector<Job> jobs;
   try {
-    std::vector<std::vector<Setting>> combos;
-    if (!o.compare.empty()) {
-      if (bases.size() != 1) return fail("--compare takes one scene (one --preset or --scene)");
-      combos = {parseSettings(o.compare[0]), parseSettings(o.compare[1])};
-    } else {
-      std::vector<std::pair<std::string, std::vector<std::string>>> sweeps;
-      for (const std::string& text : o.sweeps) {
-        auto sw = parseSweep(text);
-        for (const auto& prev : sweeps)
-          if (prev.first == sw.first) return fail("--sweep " + sw.first + ": swept twice");
-        sweeps.push_back(std::move(sw));
-      }
-      combos = product(sweeps);
-    }
+    const std::vector<std::vector<Setting>> combos = combinations(o, bases.size());
     for (const auto& [name, base] : bases)
       for (const auto& combo : combos) {
         Job j{{name, combo}, base, {}};
         for (const Setting& s : combo) apply(s, j.scene, j.settings);
         jobs.push_back(std::move(j));
       }
+  } catch (const BadInput&) {
+    throw;
   } catch (const std::exception& e) {
-    return fail(std::string(o.compare.empty() ? "--sweep " : "--compare ") + e.what());
+    throw BadInput(std::string(o.compare.empty() ? "--sweep " : "--compare ") + e.what());
   }
-  if (jobs.size() > 2000) return fail("the sweeps make " + std::to_string(jobs.size()) + " configurations (at most 2000)");
+  if (jobs.size() > 2000) throw BadInput("the sweeps make " + std::to_string(jobs.size()) + " configurations (at most 2000)");
   if (o.accuracy)
     for (const Job& j : jobs)
       if (uint64_t(j.scene.camera.width) * j.scene.camera.height > (uint64_t(1) << 22))
-        return fail("--accuracy: the CPU reference at " + std::to_string(j.scene.camera.width) + "x" + std::to_string(j.scene.camera.height) +
-                    " would take hours; use sizes up to 4 Mpixel");
+        throw BadInput("--accuracy: the CPU reference at " + std::to_string(j.scene.camera.width) + "x" +
+                       std::to_string(j.scene.camera.height) + " would take hours; use sizes up to 4 Mpixel");
+  return jobs;
+}
 
+// Everything a run needs, checked; nullopt where a message was printed (exit 2).
+std::optional<std::vector<Job>> checkedJobs(Options& o) {
+  if (!tools::checkOutputPath(o.json, ".json", "--json")) return std::nullopt;
   try {
-    return o.compare.empty() ? runSweep(o, jobs, argv[0]) : runCompare(o, jobs, argv[0]);
+    if (!o.referenceCache.empty() && !std::filesystem::is_directory(o.referenceCache))
+      throw BadInput("--reference-cache: \"" + o.referenceCache + "\" is not a directory");
+    if (!o.compare.empty() && !o.sweeps.empty()) throw BadInput("--compare and --sweep cannot be combined");
+    const std::optional<BaseScenes> bases = baseScenes(o);
+    if (!bases) return std::nullopt;
+    return makeJobs(o, *bases);
+  } catch (const BadInput& e) {
+    std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{helpText(), "lightshafts-bench"};
+  Options o;
+  addOptions(app, o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return tools::exitForParseError(app, e);
+  }
+  if (o.list) {
+    std::printf("presets: %s\nkeys:\n%s", presetList().c_str(), knobList().c_str());
+    return 0;
+  }
+  const std::optional<std::vector<Job>> jobs = checkedJobs(o);
+  if (!jobs) return 2;
+  try {
+    return o.compare.empty() ? runSweep(o, *jobs, argv[0]) : runCompare(o, *jobs, argv[0]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
     return 1;

@@ -1,5 +1,5 @@
 // lightshafts-bench: measured samples, their statistics, and the outputs (table, scaling fits,
-// Pareto front, plots; the JSON is bench/json_output.h).
+// Pareto front; the JSON is bench/json_output.h, the plots tools/plot.py).
 #pragma once
 
 #include <optional>
@@ -62,10 +62,5 @@ std::vector<Fit> fitScaling(const std::vector<Result>& results);
 
 void printTable(const std::vector<Result>& results, bool accuracy);
 void printFits(const std::vector<Fit>& fits);
-
-// Plots (PNG, OpenImageIO drawing): error vs time with the Pareto front per preset, or time vs the
-// scaled key. Labels need a TrueType font (fonts-dejavu-core); without one the plot has no text.
-void plotPareto(const std::string& path, const std::vector<Result>& results);
-void plotScaling(const std::string& path, const std::vector<Fit>& fits);
 
 }  // namespace lightshafts::bench
