@@ -4,7 +4,8 @@
 // triangles, fragments shaded), and optionally the error against the CPU reference.
 //
 //   lightshafts-bench --sweep grid=32,64,128 --sweep size=320x240,640x480 --json out.json
-//   lightshafts-bench --preset calm,choppy --sweep shape_tolerance=0.25,0.5,1,4 --accuracy --plot p.png
+//   lightshafts-bench --preset calm,choppy --sweep shape_tolerance=0.25,0.5,1,4 --accuracy --json p.json
+//   tools/plot.py pareto p.json p.png
 //   lightshafts-bench --compare quadrature=closed_form quadrature=gauss4
 //
 // Exit codes: 0 ok, 2 bad input (flags, sweeps, scene), 1 a failure while rendering or writing.
@@ -14,13 +15,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "bench/config.h"
+#include "bench/json_output.h"
 #include "bench/report.h"
 #include "common/cli.h"
 #include "common/image_io.h"
@@ -40,7 +43,7 @@ struct Options {
   std::vector<std::string> sweeps;
   std::vector<std::string> compare;
   int warmup = 1, reps = 5;
-  std::string json, plot, referenceCache;
+  std::string json, referenceCache;
   bool accuracy = false, list = false, crossings = false;
   std::optional<uint32_t> referenceGrid;
   double threshold = 0.01;
@@ -207,61 +210,80 @@ void measureError(BenchResult& r, const ImageRgb& image, const ImageRgb& ref, do
   r.meanRatio = m.meanB > 0 ? m.meanA / m.meanB : 0.0;
 }
 
-int run(const Options& o, std::vector<Job> jobs, char** argv) {
+// Per preset, the grid of its reference: the finest grid measured, or --reference-grid.
+std::map<std::string, uint32_t> referenceGrids(const Options& o, const std::vector<Job>& jobs) {
+  std::map<std::string, uint32_t> grids;
+  for (const Job& j : jobs) grids[j.config.preset] = std::max(grids[j.config.preset], o.referenceGrid.value_or(j.scene.surface.resolution));
+  return grids;
+}
+
+void writeJson(const Options& o, char* argv0, Contexts& contexts, const References& refs, const std::vector<BenchResult>& results,
+               const nlohmann::json& extras) {
+  if (o.json.empty()) return;
+  const nlohmann::json settings = {{"presets", o.presets}, {"sweeps", o.sweeps}, {"compare", o.compare}, {"accuracy", o.accuracy},
+                                   {"crossings", o.crossings}};
+  const RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), o.warmup, o.reps, refs.note(), settings};
+  writeBenchmarkJson(o.json, argv0, results, info, extras);
+  if (!o.render.quiet) std::fprintf(stderr, "wrote %s\n", o.json.c_str());
+}
+
+// Prints the B/A ratios of every quantity (of the medians, and the spread of the per-pair ratios)
+// and returns them for the JSON.
+nlohmann::json printRatios(const BenchResult& a, const BenchResult& b, int reps) {
+  std::printf("\nratio B/A (B = %s, A = %s), %d interleaved pairs:\n", b.config.label().c_str(), a.config.label().c_str(), reps);
+  nlohmann::json ratios = nlohmann::json::array();
+  for (size_t q = 0; q < quantityNames().size(); ++q) {
+    std::vector<double> pair;
+    for (int i = 0; i < reps; ++i) {
+      const double x = quantity(a.samples[i], q), y = quantity(b.samples[i], q);
+      if (x > 0) pair.push_back(y / x);
+    }
+    const double ma = a.stat(q).median, mb = b.stat(q).median;
+    if (!(ma > 0)) continue;
+    const Stat ps = statOf(pair);
+    std::printf("  %-13s %.3f  (per-pair ratios: median %.3f, min %.3f, max %.3f)\n", quantityNames()[q].c_str(), mb / ma, ps.median,
+                ps.min, ps.max);
+    ratios.push_back({{"quantity", quantityNames()[q]}, {"ratio_of_medians", mb / ma}, {"pair_median", ps.median}, {"pair_min", ps.min},
+                      {"pair_max", ps.max}});
+  }
+  return ratios;
+}
+
+// --compare: interleaved A/B. Warm both, then A B A B ... so that drifts of a shared machine hit both.
+int runCompare(const Options& o, const std::vector<Job>& jobs, char* argv0) {
   Contexts contexts(o);
   References refs(o);
-  std::vector<BenchResult> results;
-  std::map<std::string, uint32_t> refGrid;  // per preset: the finest grid measured (or --reference-grid)
-  for (const Job& j : jobs) refGrid[j.config.preset] = std::max(refGrid[j.config.preset], o.referenceGrid.value_or(j.scene.surface.resolution));
+  std::map<std::string, uint32_t> refGrid = referenceGrids(o, jobs);
   const bool tty = !o.render.quiet;
-
-  if (!o.compare.empty()) {
-    // Interleaved A/B: warm both, then A B A B ... so that drifts of a shared machine hit both.
-    Bench a(jobs[0], contexts), b(jobs[1], contexts);
-    for (int i = 0; i < o.warmup; ++i) a.frame(false), b.frame(false);
-    for (int i = 0; i < o.reps; ++i) {
-      a.frame(true);
-      b.frame(true);
-      if (tty) std::fprintf(stderr, "\rcompare: pair %d/%d: %.1f ms vs %.1f ms", i + 1, o.reps, a.result.samples.back().gpu.frame,
-                            b.result.samples.back().gpu.frame);
-    }
-    if (tty) std::fprintf(stderr, "\n");
-    if (o.crossings) a.countCrossings(), b.countCrossings();
-    contexts.checkValidation();
-    if (o.accuracy) {
-      const ImageRgb& ra = refs.get(a.job.scene, refGrid[a.job.config.preset]);
-      measureError(a.result, a.lastImage, ra, o.threshold);
-      measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
-    }
-    results = {a.result, b.result};
-    printTable(results, o.accuracy);
-    std::printf("\nratio B/A (B = %s, A = %s), %d interleaved pairs:\n", b.result.config.label().c_str(), a.result.config.label().c_str(), o.reps);
-    nlohmann::json cmp = nlohmann::json::array();
-    for (size_t q = 0; q < quantityNames().size(); ++q) {
-      std::vector<double> pair;
-      for (int i = 0; i < o.reps; ++i) {
-        const double x = quantity(a.result.samples[i], q), y = quantity(b.result.samples[i], q);
-        if (x > 0) pair.push_back(y / x);
-      }
-      const double ma = a.result.stat(q).median, mb = b.result.stat(q).median;
-      if (!(ma > 0)) continue;
-      const Stat ps = statOf(pair);
-      std::printf("  %-13s %.3f  (per-pair ratios: median %.3f, min %.3f, max %.3f)\n", quantityNames()[q].c_str(), mb / ma,
-                  ps.median, ps.min, ps.max);
-      cmp.push_back({{"quantity", quantityNames()[q]}, {"ratio_of_medians", mb / ma}, {"pair_median", ps.median},
-                     {"pair_min", ps.min}, {"pair_max", ps.max}});
-    }
-    if (!o.json.empty()) {
-      RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), argv[0], o.warmup, o.reps, refs.note(), {}};
-      nlohmann::json j = toGoogleBenchmarkJson(results, {}, info);
-      j["lightshafts"]["compare"] = {{"a", a.result.config.name()}, {"b", b.result.config.name()}, {"ratios", cmp}};
-      const std::string tmp = o.json + ".tmp";
-      std::ofstream(tmp) << j.dump(2) << "\n";
-      std::filesystem::rename(tmp, o.json);
-    }
-    return 0;
+  Bench a(jobs[0], contexts), b(jobs[1], contexts);
+  for (int i = 0; i < o.warmup; ++i) a.frame(false), b.frame(false);
+  for (int i = 0; i < o.reps; ++i) {
+    a.frame(true);
+    b.frame(true);
+    if (tty) std::fprintf(stderr, "\rcompare: pair %d/%d: %.1f ms vs %.1f ms", i + 1, o.reps, a.result.samples.back().gpu.frame,
+                          b.result.samples.back().gpu.frame);
   }
+  if (tty) std::fprintf(stderr, "\n");
+  if (o.crossings) a.countCrossings(), b.countCrossings();
+  contexts.checkValidation();
+  if (o.accuracy) {
+    measureError(a.result, a.lastImage, refs.get(a.job.scene, refGrid[a.job.config.preset]), o.threshold);
+    measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+  }
+  const std::vector<BenchResult> results = {a.result, b.result};
+  printTable(results, o.accuracy);
+  const nlohmann::json ratios = printRatios(a.result, b.result, o.reps);
+  writeJson(o, argv0, contexts, refs, results, {{"compare", {{"a", a.result.config.name()}, {"b", b.result.config.name()}, {"ratios", ratios}}}});
+  return 0;
+}
 
+// The sweeps: one configuration after the other, then the Pareto front, the fits and the outputs.
+int runSweep(const Options& o, const std::vector<Job>& jobs, char* argv0) {
+  Contexts contexts(o);
+  References refs(o);
+  std::map<std::string, uint32_t> refGrid = referenceGrids(o, jobs);
+  const bool tty = !o.render.quiet;
+  std::vector<BenchResult> results;
   for (size_t n = 0; n < jobs.size(); ++n) {
     Bench b(jobs[n], contexts);
     for (int i = 0; i < o.warmup; ++i) b.frame(false);
@@ -282,58 +304,52 @@ int run(const Options& o, std::vector<Job> jobs, char** argv) {
   const std::vector<Fit> fits = fitScaling(results);
   printTable(results, o.accuracy);
   printFits(fits);
-  if (!o.json.empty()) {
-    RunInfo info{contexts.get(false).deviceName(), contexts.get(false).driverInfo(), argv[0], o.warmup, o.reps, refs.note(), {}};
-    nlohmann::json settings;
-    settings["presets"] = o.presets;
-    settings["sweeps"] = o.sweeps;
-    settings["accuracy"] = o.accuracy;
-    info.settings = settings;
-    const std::string tmp = o.json + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << toGoogleBenchmarkJson(results, fits, info).dump(2) << "\n";
-      if (!out) throw std::runtime_error("cannot write " + o.json);
-    }
-    std::filesystem::rename(tmp, o.json);
-    if (tty) std::fprintf(stderr, "wrote %s\n", o.json.c_str());
-  }
-  if (!o.plot.empty()) {
-    if (o.accuracy) plotPareto(o.plot, results);
-    else plotScaling(o.plot, fits);
-    if (tty) std::fprintf(stderr, "wrote %s\n", o.plot.c_str());
-  }
+  writeJson(o, argv0, contexts, refs, results, {{"fits", fitsToJson(fits)}});
   return 0;
 }
 
-}  // namespace
+// Bad input found before anything runs: one line naming it, exit 2.
+struct BadInput : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
-int main(int argc, char** argv) {
+std::string knobList() {
   std::string keys;
-  for (const Knob& k : knobs()) keys += "  " + std::string(k.key) + std::string(std::max<int>(1, 16 - int(std::string(k.key).size())), ' ') + k.values + ": " + k.meaning + "\n";
+  for (const Knob& k : knobs())
+    keys += "  " + std::string(k.key) + std::string(std::max<int>(1, 16 - int(std::string(k.key).size())), ' ') + k.values + ": " +
+            k.meaning + "\n";
+  return keys;
+}
+
+std::string presetList() {
   std::string presets;
   for (const std::string& p : presetNames()) presets += (presets.empty() ? "" : ", ") + p;
-  CLI::App app{
-      "lightshafts-bench: times frames of the GPU methods through the public Renderer API.\n"
-      "Each configuration renders --warmup untimed frames, then --reps timed ones; reported are the\n"
-      "min/median/max of per-pass GPU times (timestamp queries), the CPU wall time around submit+wait,\n"
-      "the CPU time in Renderer::record, and counters (volumes kept, sub-volume triangles, fragments\n"
-      "shaded by the shafts pass from pipeline statistics).\n"
-      "Sweepable keys (--sweep key=v1,v2,...; several sweeps form their cartesian product):\n" +
-          keys + "Presets: " + presets +
-          " (docs/scenes/*.json are embedded).\n"
-          "Exit codes: 0 ok, 2 bad input, 1 failure while rendering or writing.",
-      "lightshafts-bench"};
+  return presets;
+}
+
+std::string helpText() {
+  return "lightshafts-bench: times frames of the GPU methods through the public Renderer API.\n"
+         "Each configuration renders --warmup untimed frames, then --reps timed ones; reported are the\n"
+         "min/median/max of per-pass GPU times (timestamp queries), the CPU wall time around submit+wait,\n"
+         "the CPU time in Renderer::record, and counters (volumes kept, sub-volume triangles, fragments\n"
+         "shaded by the shafts pass from pipeline statistics). tools/plot.py draws the --json file.\n"
+         "Sweepable keys (--sweep key=v1,v2,...; several sweeps form their cartesian product):\n" +
+         knobList() + "Presets: " + presetList() +
+         " (docs/scenes/*.json are embedded).\n"
+         "Exit codes: 0 ok, 2 bad input, 1 failure while rendering or writing.";
+}
+
+void addOptions(CLI::App& app, Options& o) {
   app.set_version_flag("--version", "lightshafts-bench 0.1.0");
-  Options o;
   tools::addSceneOptions(app, o.render);
   app.remove_option(app.get_option("--repeat"));
   app.add_option("-p,--preset", o.presets, "Built-in scene(s), comma-separated (default: default); --scene replaces them")->delimiter(',');
   app.add_option("--sweep", o.sweeps, "key=v1,v2,... (repeatable; see the keys above)");
   app.add_option("--warmup", o.warmup, "Untimed frames per configuration (default 1)")->check(CLI::Range(0, 100));
   app.add_option("--reps", o.reps, "Timed frames per configuration (default 5)")->check(CLI::Range(1, 1000));
-  app.add_option("--json", o.json, "Write the results in Google Benchmark's JSON layout (its compare.py works on them)");
-  app.add_option("--plot", o.plot, "Write a PNG plot: error vs time with the Pareto front (--accuracy), else time vs grid/size");
+  app.add_option("--json", o.json,
+                 "Write the results as Google Benchmark JSON, through libbenchmark (its compare.py works on them;\n"
+                 "tools/plot.py draws them)");
   app.add_flag("--crossings", o.crossings,
                "Count exactly the sub-volumes each ray crosses (one extra frame per configuration) and report\n"
                "fragments per pixel, crossings per pixel, fragments / crossings and triangles per kept volume");
@@ -346,30 +362,18 @@ int main(int argc, char** argv) {
   app.add_option("--compare", o.compare, "A B: two configurations (key=v,key=v or 'defaults') run interleaved; prints B/A ratios")
       ->expected(2);
   app.add_flag("--list", o.list, "List presets and sweepable keys and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return tools::exitForParseError(app, e);
-  }
-  if (o.list) {
-    std::printf("presets: %s\nkeys:\n%s", presets.c_str(), keys.c_str());
-    return 0;
-  }
-  auto fail = [](const std::string& m) {
-    std::fprintf(stderr, "lightshafts-bench: %s\n", m.c_str());
-    return 2;
-  };
-  if (!tools::checkOutputPath(o.json, ".json", "--json") || !tools::checkOutputPath(o.plot, ".png", "--plot")) return 2;
-  if (!o.referenceCache.empty() && !std::filesystem::is_directory(o.referenceCache))
-    return fail("--reference-cache: \"" + o.referenceCache + "\" is not a directory");
-  if (!o.compare.empty() && !o.sweeps.empty()) return fail("--compare and --sweep cannot be combined");
+}
 
-  // Base scenes: --scene, or the presets; the scene flags (--width, --resolution, ...) apply to each.
-  std::vector<std::pair<std::string, Scene>> bases;
+using BaseScenes = std::vector<std::pair<std::string, Scene>>;
+
+// Base scenes: --scene, or the presets; the scene flags (--width, --resolution, ...) apply to each.
+// nullopt: --scene could not be read (resolveScene said why).
+std::optional<BaseScenes> baseScenes(Options& o) {
+  BaseScenes bases;
   if (!o.render.scenePath.empty()) {
-    if (!o.presets.empty()) return fail("--scene and --preset cannot be combined");
+    if (!o.presets.empty()) throw BadInput("--scene and --preset cannot be combined");
     auto s = tools::resolveScene(o.render, "lightshafts-bench");
-    if (!s) return 2;
+    if (!s) return std::nullopt;
     bases.push_back({std::filesystem::path(o.render.scenePath).stem().string(), *s});
   } else {
     if (o.presets.empty()) o.presets = {"default"};
@@ -378,54 +382,97 @@ int main(int argc, char** argv) {
       try {
         s = presetScene(p);
       } catch (const std::exception& e) {
-        return fail(std::string("--preset: ") + e.what());
+        throw BadInput(std::string("--preset: ") + e.what());
       }
       try {
         tools::applyOverrides(o.render, s);
       } catch (const std::exception& e) {
-        return fail(e.what());
+        throw BadInput(e.what());
       }
       bases.push_back({p, s});
     }
   }
   for (const auto& [name, s] : bases)
-    if (s.render.method == Method::Reference) return fail("--method reference: the bench times the GPU methods (use --accuracy for the reference)");
+    if (s.render.method == Method::Reference) throw BadInput("--method reference: the bench times the GPU methods (use --accuracy for the reference)");
+  return bases;
+}
 
-  // Configurations, all validated before anything runs.
+// The settings of each configuration: --compare's two, or the product of the sweeps.
+std::vector<std::vector<Setting>> combinations(const Options& o, size_t scenes) {
+  if (!o.compare.empty()) {
+    if (scenes != 1) throw BadInput("--compare takes one scene (one --preset or --scene)");
+    return {parseSettings(o.compare[0]), parseSettings(o.compare[1])};
+  }
+  std::vector<std::pair<std::string, std::vector<std::string>>> sweeps;
+  for (const std::string& text : o.sweeps) {
+    auto sw = parseSweep(text);
+    for (const auto& prev : sweeps)
+      if (prev.first == sw.first) throw BadInput("--sweep " + sw.first + ": swept twice");
+    sweeps.push_back(std::move(sw));
+  }
+  return product(sweeps);
+}
+
+// Configurations, all validated before anything runs.
+std::vector<Job> makeJobs(const Options& o, const BaseScenes& bases) {
   std::vector<Job> jobs;
   try {
-    std::vector<std::vector<Setting>> combos;
-    if (!o.compare.empty()) {
-      if (bases.size() != 1) return fail("--compare takes one scene (one --preset or --scene)");
-      combos = {parseSettings(o.compare[0]), parseSettings(o.compare[1])};
-    } else {
-      std::vector<std::pair<std::string, std::vector<std::string>>> sweeps;
-      for (const std::string& text : o.sweeps) {
-        auto sw = parseSweep(text);
-        for (const auto& prev : sweeps)
-          if (prev.first == sw.first) return fail("--sweep " + sw.first + ": swept twice");
-        sweeps.push_back(std::move(sw));
-      }
-      combos = product(sweeps);
-    }
+    const std::vector<std::vector<Setting>> combos = combinations(o, bases.size());
     for (const auto& [name, base] : bases)
       for (const auto& combo : combos) {
         Job j{{name, combo}, base, {}};
         for (const Setting& s : combo) apply(s, j.scene, j.settings);
         jobs.push_back(std::move(j));
       }
+  } catch (const BadInput&) {
+    throw;
   } catch (const std::exception& e) {
-    return fail(std::string(o.compare.empty() ? "--sweep " : "--compare ") + e.what());
+    throw BadInput(std::string(o.compare.empty() ? "--sweep " : "--compare ") + e.what());
   }
-  if (jobs.size() > 2000) return fail("the sweeps make " + std::to_string(jobs.size()) + " configurations (at most 2000)");
+  if (jobs.size() > 2000) throw BadInput("the sweeps make " + std::to_string(jobs.size()) + " configurations (at most 2000)");
   if (o.accuracy)
     for (const Job& j : jobs)
       if (uint64_t(j.scene.camera.width) * j.scene.camera.height > (uint64_t(1) << 22))
-        return fail("--accuracy: the CPU reference at " + std::to_string(j.scene.camera.width) + "x" + std::to_string(j.scene.camera.height) +
-                    " would take hours; use sizes up to 4 Mpixel");
+        throw BadInput("--accuracy: the CPU reference at " + std::to_string(j.scene.camera.width) + "x" +
+                       std::to_string(j.scene.camera.height) + " would take hours; use sizes up to 4 Mpixel");
+  return jobs;
+}
 
+// Everything a run needs, checked; nullopt where a message was printed (exit 2).
+std::optional<std::vector<Job>> checkedJobs(Options& o) {
+  if (!tools::checkOutputPath(o.json, ".json", "--json")) return std::nullopt;
   try {
-    return run(o, std::move(jobs), argv);
+    if (!o.referenceCache.empty() && !std::filesystem::is_directory(o.referenceCache))
+      throw BadInput("--reference-cache: \"" + o.referenceCache + "\" is not a directory");
+    if (!o.compare.empty() && !o.sweeps.empty()) throw BadInput("--compare and --sweep cannot be combined");
+    const std::optional<BaseScenes> bases = baseScenes(o);
+    if (!bases) return std::nullopt;
+    return makeJobs(o, *bases);
+  } catch (const BadInput& e) {
+    std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{helpText(), "lightshafts-bench"};
+  Options o;
+  addOptions(app, o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return tools::exitForParseError(app, e);
+  }
+  if (o.list) {
+    std::printf("presets: %s\nkeys:\n%s", presetList().c_str(), knobList().c_str());
+    return 0;
+  }
+  const std::optional<std::vector<Job>> jobs = checkedJobs(o);
+  if (!jobs) return 2;
+  try {
+    return o.compare.empty() ? runSweep(o, *jobs, argv[0]) : runCompare(o, *jobs, argv[0]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lightshafts-bench: %s\n", e.what());
     return 1;
