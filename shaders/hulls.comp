@@ -20,7 +20,7 @@
 #include "common.glsl"
 #include "volume_view.glsl"
 
-layout(local_size_x = LS_DECOMPOSE_GROUP_SIZE) in;
+layout(local_size_x = LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE) in;
 layout(constant_id = kSpecEmit) const bool kEmit = false;
 
 layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };

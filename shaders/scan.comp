@@ -5,12 +5,12 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
-layout(local_size_x = LS_SCAN_GROUP_SIZE) in;
+layout(local_size_x = LIGHTSHAFTS_SCAN_GROUP_SIZE) in;
 layout(std430, set = 0, binding = kBindingCounts) buffer CountsBuf { uint counts[]; };
 layout(std430, set = 0, binding = kBindingCounters) buffer CountersBuf { CountersGpu counters; };
 
-shared uint partial[LS_SCAN_GROUP_SIZE];
-shared uint kept[LS_SCAN_GROUP_SIZE];
+shared uint partial[LIGHTSHAFTS_SCAN_GROUP_SIZE];
+shared uint kept[LIGHTSHAFTS_SCAN_GROUP_SIZE];
 
 void main() {
   uint volumes = frame.volumeCount;

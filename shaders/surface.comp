@@ -3,7 +3,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
-layout(local_size_x = LS_SURFACE_GROUP_SIZE) in;
+layout(local_size_x = LIGHTSHAFTS_SURFACE_GROUP_SIZE) in;
 layout(std430, set = 0, binding = kBindingSurface) writeonly buffer SurfaceBuf { SurfaceVertexGpu vertices[]; };
 
 void main() {

@@ -16,119 +16,119 @@ using vec3 = glm::vec3;
 using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
 using uint = uint32_t;
-#define LS_CONST constexpr
+#define LIGHTSHAFTS_CONST constexpr
 #else
-#define LS_CONST const
+#define LIGHTSHAFTS_CONST const
 #endif
 
 // ---- model constants (docs/conventions.md) ---------------------------------------------------
 // Near plane of the decomposition [m]: volumes are clipped at this view depth. A ray loses at most
 // this much path inside a volume that straddles the plane without containing the eye.
-LS_CONST float kNearPlane = 1.0e-3;
+LIGHTSHAFTS_CONST float kNearPlane = 1.0e-3;
 // The sun's-disc regulariser of caustic foci: the perpendicular cross-section ratio D = |J| |n.t|
 // is replaced by (D^4 + eps^4)^(1/4), eps = min(pi (s alpha_w)^2 / A0, kFocusEpsMax). The cap keeps
 // the regulariser from removing flux far from foci when the sun's blur exceeds a grid cell (a
 // per-volume model cannot spread light into its neighbours); it bounds the peak concentration.
-LS_CONST float kFocusEpsMax = 1.0 / 64.0;
+LIGHTSHAFTS_CONST float kFocusEpsMax = 1.0 / 64.0;
 // Truncation (docs/conventions.md): a beam is kept to s_eye + ln(1/render.tolerance) / c_min, s_eye its
 // distance down to the eye's depth along t (descent |t_z| floored at kMinBeamDescent); the budget
 // ln(1/tolerance) travels in FrameUniforms::truncationBudget (ln(1e6) = 13.8 by default).
-LS_CONST float kMinBeamDescent = 0.05;
-LS_CONST uint kMaxWaves = 64;
+LIGHTSHAFTS_CONST float kMinBeamDescent = 0.05;
+LIGHTSHAFTS_CONST uint kMaxWaves = 64;
 // The sub-volume vertex buffer holds one batch of triangles (its size stays within the device's
 // maxStorageBufferRange and the renderer's memory budget); a frame emits and draws up to this many
 // batches in turn.
-LS_CONST uint kMaxBatches = 64;
+LIGHTSHAFTS_CONST uint kMaxBatches = 64;
 // Volume hulls (hulls.comp) are clipped to the screen widened by this factor (a margin against
 // rounding at the border; the rasteriser clips the rest), and hulls smaller than kMinHullPixels of
 // a pixel are dropped (they hold a pixel centre only by rare coincidence, and carry no light).
-LS_CONST float kHullGuard = 1.02;
-LS_CONST float kMinHullPixels = 1.0e-6;
+LIGHTSHAFTS_CONST float kHullGuard = 1.02;
+LIGHTSHAFTS_CONST float kMinHullPixels = 1.0e-6;
 // volumes.frag: tolerance of the face parameters at a piece's edges (inclusive, so that a ray
 // through an edge is seen by both faces rather than by neither; the nearest entry and exit are
 // kept, so the duplicate changes nothing).
-LS_CONST float kEdgeTolerance = 1.0e-5;
+LIGHTSHAFTS_CONST float kEdgeTolerance = 1.0e-5;
 // The eye and a piece (hulls.comp): inside by more than kEyeInsideMargin of the piece's
 // coordinates, or on its boundary (within kEyeNearMargin): then each fragment decides by the point
 // kEyeProbe of the piece's size along its ray (volumes.frag), so that the piece the rays enter
 // through a face that holds the eye is entered at the eye, and the one they leave is not crossed.
-LS_CONST float kEyeInsideMargin = 1.0e-6;
-LS_CONST float kEyeNearMargin = 1.0e-3;
-LS_CONST float kEyeProbe = 1.0e-4;
+LIGHTSHAFTS_CONST float kEyeInsideMargin = 1.0e-6;
+LIGHTSHAFTS_CONST float kEyeNearMargin = 1.0e-3;
+LIGHTSHAFTS_CONST float kEyeProbe = 1.0e-4;
 // volumes.frag: a face hit up to this far behind the eye [m of view depth] is one at the eye
 // (rounding of a face through the eye).
-LS_CONST float kEyeFaceTolerance = 1.0e-5;
+LIGHTSHAFTS_CONST float kEyeFaceTolerance = 1.0e-5;
 // volumes.frag: most sub-segments a fragment integrates over (render.shape/focus_tolerance)
-LS_CONST uint kMaxSubSegments = 16;
+LIGHTSHAFTS_CONST uint kMaxSubSegments = 16;
 
 // ---- decomposition guard bands and tolerances (volume_view.glsl, decompose.comp, volumes.frag) --
 // Frustum culling keeps a volume unless all its corners lie beyond one side of the frustum widened
 // by kCullGuard (1%: corners exactly on a side, up to rounding, keep their volume).
-LS_CONST float kCullGuard = 1.01;
+LIGHTSHAFTS_CONST float kCullGuard = 1.01;
 // trimToView narrows a volume's s-range to where its cross-section meets the frustum widened by
 // kTrimGuard (5% against rounding: the trim may cut nothing that reaches a pixel centre).
-LS_CONST float kTrimGuard = 1.05;
+LIGHTSHAFTS_CONST float kTrimGuard = 1.05;
 // The tetrahedra path (decompose.comp) clips region faces by the near plane and the sides widened
 // by kTetClipGuard, and takes its fast path when every vertex lies inside that same band: one
 // constant for both, or the fast path would skip a clip the slow path makes. 25%: a wider band
 // (4x) let far-reaching projected tetrahedra add up to 2.4x the light on flat water with 50 m cells.
-LS_CONST float kTetClipGuard = 1.25;
+LIGHTSHAFTS_CONST float kTetClipGuard = 1.25;
 // decompose.comp: polygon vertices closer than this fraction of the region's size coincide;
 // tetrahedra with |det| below kTetDegenerate x size^3 have no volume (and no light); the eye within
 // kTetFaceTolerance x size of a face is on it (its cap entry is the eye); regions smaller than
 // kMinRegionPixels of a pixel are dropped.
-LS_CONST float kPolygonMergeTolerance = 1.0e-6;
-LS_CONST float kTetDegenerate = 1.0e-9;
-LS_CONST float kTetFaceTolerance = 1.0e-6;
-LS_CONST float kMinRegionPixels = 1.0e-3;
+LIGHTSHAFTS_CONST float kPolygonMergeTolerance = 1.0e-6;
+LIGHTSHAFTS_CONST float kTetDegenerate = 1.0e-9;
+LIGHTSHAFTS_CONST float kTetFaceTolerance = 1.0e-6;
+LIGHTSHAFTS_CONST float kMinRegionPixels = 1.0e-3;
 // splitLevels (volume_view.glsl): the cross-section polynomial is linear where its quadratic
 // coefficient is below kLinearTolerance x the others; foci within kFocusMargin of the range's ends
 // are not split at (the piece beside them would be empty).
-LS_CONST float kLinearTolerance = 1.0e-12;
-LS_CONST float kFocusMargin = 1.0e-3;
+LIGHTSHAFTS_CONST float kLinearTolerance = 1.0e-12;
+LIGHTSHAFTS_CONST float kFocusMargin = 1.0e-3;
 // volumes.frag: a Newton step for the volume coordinates on a ray is kept when they lie in the
 // piece within kCoordsTolerance of its size (near a focus a step may leave it).
-LS_CONST float kCoordsTolerance = 1.0e-2;
+LIGHTSHAFTS_CONST float kCoordsTolerance = 1.0e-2;
 // volume.glsl: floor of the sun's-disc regulariser eps (the caustic's flux ratio stays finite at s = 0).
-LS_CONST float kFocusEpsMin = 1.0e-8;
+LIGHTSHAFTS_CONST float kFocusEpsMin = 1.0e-8;
 // composite.frag: the surface search's upper end is pushed this far [m] past the highest crest.
-LS_CONST float kSurfaceSearchSlack = 1.0e-4;
+LIGHTSHAFTS_CONST float kSurfaceSearchSlack = 1.0e-4;
 
 // ---- workgroup sizes ----------------------------------------------------------------------------
 // Macros, not constants: a constant in local_size_x makes SPIR-V use LocalSizeId, which needs the
 // maintenance4 feature that a host device may not have enabled.
-#define LS_SURFACE_GROUP_SIZE 64
-#define LS_DECOMPOSE_GROUP_SIZE 64
-#define LS_SCAN_GROUP_SIZE 1024
-LS_CONST uint kSurfaceGroupSize = LS_SURFACE_GROUP_SIZE;
-LS_CONST uint kDecomposeGroupSize = LS_DECOMPOSE_GROUP_SIZE;
-LS_CONST uint kScanGroupSize = LS_SCAN_GROUP_SIZE;
+#define LIGHTSHAFTS_SURFACE_GROUP_SIZE 64
+#define LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE 64
+#define LIGHTSHAFTS_SCAN_GROUP_SIZE 1024
+LIGHTSHAFTS_CONST uint kSurfaceGroupSize = LIGHTSHAFTS_SURFACE_GROUP_SIZE;
+LIGHTSHAFTS_CONST uint kDecomposeGroupSize = LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE;
+LIGHTSHAFTS_CONST uint kScanGroupSize = LIGHTSHAFTS_SCAN_GROUP_SIZE;
 
 // ---- bindings (set 0) -----------------------------------------------------------------------------
-LS_CONST uint kBindingFrame = 0;     // FrameUniforms (a read-only storage buffer; common.glsl says why)
-LS_CONST uint kBindingSurface = 1;   // SurfaceVertexGpu[N*N]
-LS_CONST uint kBindingCounts = 2;    // uint[volumes + 1]: per-volume triangle counts, then offsets
-LS_CONST uint kBindingVertices = 3;  // ShaftVertexGpu[capacity * 3]
-LS_CONST uint kBindingCounters = 4;  // CountersGpu (indirect draw arguments first)
-LS_CONST uint kBindingDepth = 5;     // sampler2D of the host's depth (optional)
+LIGHTSHAFTS_CONST uint kBindingFrame = 0;     // FrameUniforms (a read-only storage buffer; common.glsl says why)
+LIGHTSHAFTS_CONST uint kBindingSurface = 1;   // SurfaceVertexGpu[N*N]
+LIGHTSHAFTS_CONST uint kBindingCounts = 2;    // uint[volumes + 1]: per-volume triangle counts, then offsets
+LIGHTSHAFTS_CONST uint kBindingVertices = 3;  // ShaftVertexGpu[capacity * 3]
+LIGHTSHAFTS_CONST uint kBindingCounters = 4;  // CountersGpu (indirect draw arguments first)
+LIGHTSHAFTS_CONST uint kBindingDepth = 5;     // sampler2D of the host's depth (optional)
 
 // ShaftVertexGpu.flags
-LS_CONST uint kFlagEyeEntry = 1u;  // the segment starts at the eye (the eye is inside the volume)
-LS_CONST uint kFlagEyeNear = 2u;   // HullVertexGpu: the eye lies on the piece's boundary (within a margin)
+LIGHTSHAFTS_CONST uint kFlagEyeEntry = 1u;  // the segment starts at the eye (the eye is inside the volume)
+LIGHTSHAFTS_CONST uint kFlagEyeNear = 2u;   // HullVertexGpu: the eye lies on the piece's boundary (within a margin)
 
 // Specialization constant ids.
-LS_CONST uint kSpecEmit = 0;        // decompose: false = count pass, true = emit pass
-LS_CONST uint kSpecQuadrature = 1;  // shafts.frag: 0 closed form, 2 / 4 Gauss-Legendre points
-LS_CONST uint kSpecPhase = 2;       // 0 isotropic, 1 Henyey-Greenstein
-LS_CONST uint kSpecHasSky = 3;      // composite: surface term present
-LS_CONST uint kSpecHasAmbient = 4;  // composite: ambient term present
-LS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
-LS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading* (bench limit and count modes)
+LIGHTSHAFTS_CONST uint kSpecEmit = 0;        // decompose: false = count pass, true = emit pass
+LIGHTSHAFTS_CONST uint kSpecQuadrature = 1;  // shafts.frag: 0 closed form, 2 / 4 Gauss-Legendre points
+LIGHTSHAFTS_CONST uint kSpecPhase = 2;       // 0 isotropic, 1 Henyey-Greenstein
+LIGHTSHAFTS_CONST uint kSpecHasSky = 3;      // composite: surface term present
+LIGHTSHAFTS_CONST uint kSpecHasAmbient = 4;  // composite: ambient term present
+LIGHTSHAFTS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
+LIGHTSHAFTS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading* (bench limit and count modes)
 
 // Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
-LS_CONST uint kShadingFull = 0u;
-LS_CONST uint kShadingTrivial = 1u;  // constant colour: the raster cost without the light field
-LS_CONST uint kShadingCount = 2u;    // R = sub-volumes the ray crosses (exactly), G = fragments shaded
+LIGHTSHAFTS_CONST uint kShadingFull = 0u;
+LIGHTSHAFTS_CONST uint kShadingTrivial = 1u;  // constant colour: the raster cost without the light field
+LIGHTSHAFTS_CONST uint kShadingCount = 2u;    // R = sub-volumes the ray crosses (exactly), G = fragments shaded
 
 // One wave of the surface (docs/conventions.md): height A cos(k (x cos d + y sin d) - phase).
 struct WaveGpu {

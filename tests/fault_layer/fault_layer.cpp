@@ -140,20 +140,20 @@ VKAPI_ATTR PFN_vkVoidFunction VKAPI_CALL lightshafts_fault_GetInstanceProcAddr(V
 
 namespace {
 PFN_vkVoidFunction intercepted(const char* name) {
-#define LS_HOOK(fn, impl) \
+#define LIGHTSHAFTS_HOOK(fn, impl) \
   if (std::strcmp(name, #fn) == 0) return reinterpret_cast<PFN_vkVoidFunction>(&impl);
-  LS_HOOK(vkGetDeviceProcAddr, lightshafts_fault_GetDeviceProcAddr)
-  LS_HOOK(vkQueueSubmit, QueueSubmit)
-  LS_HOOK(vkQueueSubmit2, QueueSubmit2)
-  LS_HOOK(vkQueueSubmit2KHR, QueueSubmit2)
-  LS_HOOK(vkQueuePresentKHR, QueuePresentKHR)
-  LS_HOOK(vkAcquireNextImageKHR, AcquireNextImageKHR)
-  LS_HOOK(vkWaitForFences, WaitForFences)
-  LS_HOOK(vkGetFenceStatus, GetFenceStatus)
-  LS_HOOK(vkGetQueryPoolResults, GetQueryPoolResults)
-  LS_HOOK(vkDeviceWaitIdle, DeviceWaitIdle)
-  LS_HOOK(vkQueueWaitIdle, QueueWaitIdle)
-#undef LS_HOOK
+  LIGHTSHAFTS_HOOK(vkGetDeviceProcAddr, lightshafts_fault_GetDeviceProcAddr)
+  LIGHTSHAFTS_HOOK(vkQueueSubmit, QueueSubmit)
+  LIGHTSHAFTS_HOOK(vkQueueSubmit2, QueueSubmit2)
+  LIGHTSHAFTS_HOOK(vkQueueSubmit2KHR, QueueSubmit2)
+  LIGHTSHAFTS_HOOK(vkQueuePresentKHR, QueuePresentKHR)
+  LIGHTSHAFTS_HOOK(vkAcquireNextImageKHR, AcquireNextImageKHR)
+  LIGHTSHAFTS_HOOK(vkWaitForFences, WaitForFences)
+  LIGHTSHAFTS_HOOK(vkGetFenceStatus, GetFenceStatus)
+  LIGHTSHAFTS_HOOK(vkGetQueryPoolResults, GetQueryPoolResults)
+  LIGHTSHAFTS_HOOK(vkDeviceWaitIdle, DeviceWaitIdle)
+  LIGHTSHAFTS_HOOK(vkQueueWaitIdle, QueueWaitIdle)
+#undef LIGHTSHAFTS_HOOK
   return nullptr;
 }
 }  // namespace

@@ -46,7 +46,7 @@ Outcome run(const Scene& scene, const VkAllocationCallbacks* allocator, Arm arm,
   {
     ContextOptions co;
     co.validation = true;
-    co.quiet = std::getenv("LS_FI_VERBOSE") == nullptr;
+    co.quiet = std::getenv("LIGHTSHAFTS_FAULT_VERBOSE") == nullptr;
     co.interposeProcAddr = &FaultInjector::interpose;
     uint32_t validation = 0;
     std::string last;

@@ -101,31 +101,31 @@ void initWrappers() {
   static bool done = false;
   if (done) return;
   done = true;
-#define LS_INJ(id, fn) g_entries[id].wrapper = makeInjectable<id>(PFN_##fn{});
-#define LS_LOSS(id, fn) g_entries[id].wrapper = makeLossAware<id>(PFN_##fn{});
-  LS_INJ(kAllocateMemory, vkAllocateMemory)
-  LS_INJ(kBindBufferMemory, vkBindBufferMemory)
-  LS_INJ(kBindImageMemory, vkBindImageMemory)
-  LS_INJ(kMapMemory, vkMapMemory)
-  LS_INJ(kCreateBuffer, vkCreateBuffer)
-  LS_INJ(kCreateImage, vkCreateImage)
-  LS_INJ(kCreateImageView, vkCreateImageView)
-  LS_INJ(kCreateSampler, vkCreateSampler)
-  LS_INJ(kCreateShaderModule, vkCreateShaderModule)
-  LS_INJ(kCreatePipelineLayout, vkCreatePipelineLayout)
-  LS_INJ(kCreateDescriptorSetLayout, vkCreateDescriptorSetLayout)
-  LS_INJ(kCreateComputePipelines, vkCreateComputePipelines)
-  LS_INJ(kCreateGraphicsPipelines, vkCreateGraphicsPipelines)
-  LS_INJ(kCreateDescriptorPool, vkCreateDescriptorPool)
-  LS_INJ(kAllocateDescriptorSets, vkAllocateDescriptorSets)
-  LS_INJ(kCreateQueryPool, vkCreateQueryPool)
-  LS_LOSS(kQueueSubmit, vkQueueSubmit)
-  LS_LOSS(kGetQueryPoolResults, vkGetQueryPoolResults)
-  LS_LOSS(kWaitForFences, vkWaitForFences)
-  LS_LOSS(kDeviceWaitIdle, vkDeviceWaitIdle)
-  LS_LOSS(kQueueWaitIdle, vkQueueWaitIdle)
-#undef LS_INJ
-#undef LS_LOSS
+#define LIGHTSHAFTS_INJECT(id, fn) g_entries[id].wrapper = makeInjectable<id>(PFN_##fn{});
+#define LIGHTSHAFTS_LOSS(id, fn) g_entries[id].wrapper = makeLossAware<id>(PFN_##fn{});
+  LIGHTSHAFTS_INJECT(kAllocateMemory, vkAllocateMemory)
+  LIGHTSHAFTS_INJECT(kBindBufferMemory, vkBindBufferMemory)
+  LIGHTSHAFTS_INJECT(kBindImageMemory, vkBindImageMemory)
+  LIGHTSHAFTS_INJECT(kMapMemory, vkMapMemory)
+  LIGHTSHAFTS_INJECT(kCreateBuffer, vkCreateBuffer)
+  LIGHTSHAFTS_INJECT(kCreateImage, vkCreateImage)
+  LIGHTSHAFTS_INJECT(kCreateImageView, vkCreateImageView)
+  LIGHTSHAFTS_INJECT(kCreateSampler, vkCreateSampler)
+  LIGHTSHAFTS_INJECT(kCreateShaderModule, vkCreateShaderModule)
+  LIGHTSHAFTS_INJECT(kCreatePipelineLayout, vkCreatePipelineLayout)
+  LIGHTSHAFTS_INJECT(kCreateDescriptorSetLayout, vkCreateDescriptorSetLayout)
+  LIGHTSHAFTS_INJECT(kCreateComputePipelines, vkCreateComputePipelines)
+  LIGHTSHAFTS_INJECT(kCreateGraphicsPipelines, vkCreateGraphicsPipelines)
+  LIGHTSHAFTS_INJECT(kCreateDescriptorPool, vkCreateDescriptorPool)
+  LIGHTSHAFTS_INJECT(kAllocateDescriptorSets, vkAllocateDescriptorSets)
+  LIGHTSHAFTS_INJECT(kCreateQueryPool, vkCreateQueryPool)
+  LIGHTSHAFTS_LOSS(kQueueSubmit, vkQueueSubmit)
+  LIGHTSHAFTS_LOSS(kGetQueryPoolResults, vkGetQueryPoolResults)
+  LIGHTSHAFTS_LOSS(kWaitForFences, vkWaitForFences)
+  LIGHTSHAFTS_LOSS(kDeviceWaitIdle, vkDeviceWaitIdle)
+  LIGHTSHAFTS_LOSS(kQueueWaitIdle, vkQueueWaitIdle)
+#undef LIGHTSHAFTS_INJECT
+#undef LIGHTSHAFTS_LOSS
 }
 
 PFN_vkVoidFunction wrapped(const char* name, PFN_vkVoidFunction real) {

@@ -78,7 +78,7 @@ class ViewCli : public lightshafts::testing::TempDirTest {
 #define SKIP_WITHOUT_XVFB()                                                             \
   if (!haveXvfbRun()) GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth)"
 
-#define VIEW_OR_SKIP(r, args)                                                          \
+#define LIGHTSHAFTS_VIEW_OR_SKIP(r, args)                                                          \
   const ToolRun r = viewUnderXvfb(args);                                                   \
   if (r.code == -2) GTEST_SKIP() << "no display could be had under xvfb-run: " << r.out; \
   ASSERT_EQ(r.code, 0) << r.out
@@ -88,7 +88,7 @@ class ViewCli : public lightshafts::testing::TempDirTest {
 TEST_F(ViewCli, ScreenshotShowsLightFromAbove) {
   SKIP_WITHOUT_XVFB();
   const std::string png = path("view.png");
-  VIEW_OR_SKIP(r, "--screenshot " + png + " --frames 3" + kScene);
+  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + png + " --frames 3" + kScene);
   ASSERT_TRUE(fs::exists(png)) << r.out;
   const ImageRgb img = lightshafts::tools::readImage(png);
   ASSERT_EQ(img.width, 160u);
@@ -111,7 +111,7 @@ TEST_F(ViewCli, ScreenshotShowsLightFromAbove) {
 TEST_F(ViewCli, PausedScreenshotEqualsRenderToolPng) {
   SKIP_WITHOUT_XVFB();
   const std::string view = path("view.png"), ref = path("render.png");
-  VIEW_OR_SKIP(r, "--paused --screenshot " + view + " --frames 3" + kScene);
+  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--paused --screenshot " + view + " --frames 3" + kScene);
   const ToolRun rr = render("--png " + ref + kScene);
   ASSERT_EQ(rr.code, 0) << rr.out;
   const Diff d = diff(lightshafts::tools::readImage(view), lightshafts::tools::readImage(ref));
@@ -123,7 +123,7 @@ TEST_F(ViewCli, PausedScreenshotEqualsRenderToolPng) {
 TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
   SKIP_WITHOUT_XVFB();
   const std::string view = path("view.png"), at0 = path("t0.png"), at05 = path("t05.png");
-  VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01" + kScene);
+  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01" + kScene);
   ASSERT_EQ(render("--png " + at0 + " --exposure 0.01" + kScene).code, 0);
   ASSERT_EQ(render("--png " + at05 + " --exposure 0.01 --time 0.5" + kScene).code, 0);
   const ImageRgb v = lightshafts::tools::readImage(view);
