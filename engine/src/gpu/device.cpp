@@ -111,7 +111,7 @@ void Buffer::reset() {
 
 Image::Image(const DeviceRef& dev, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
              VkImageAspectFlags aspect, const char* name)
-    : dev_(&dev), width_(width), height_(height) {
+    : dev_(&dev) {
   VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   ci.imageType = VK_IMAGE_TYPE_2D;
   ci.format = format;
@@ -158,8 +158,6 @@ Image& Image::operator=(Image&& o) noexcept {
     image_ = std::exchange(o.image_, VK_NULL_HANDLE);
     view_ = std::exchange(o.view_, VK_NULL_HANDLE);
     memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
-    width_ = o.width_;
-    height_ = o.height_;
   }
   return *this;
 }

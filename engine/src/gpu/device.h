@@ -68,15 +68,12 @@ class Image {
 
   VkImage handle() const { return image_; }
   VkImageView view() const { return view_; }
-  uint32_t width() const { return width_; }
-  uint32_t height() const { return height_; }
 
  private:
   const DeviceRef* dev_ = nullptr;
   VkImage image_ = VK_NULL_HANDLE;
   VkImageView view_ = VK_NULL_HANDLE;
   VkDeviceMemory memory_ = VK_NULL_HANDLE;
-  uint32_t width_ = 0, height_ = 0;
 };
 
 // A move-only owner of one Vulkan handle with its destroy call.
