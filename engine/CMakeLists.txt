@@ -1,5 +1,19 @@
+# lightshafts_vk_setup: the Vulkan set-up that the headless context and lightshafts-view share
+# (gpu/vk_setup.h: function tables, instance and messenger, device choice and creation, buffers and
+# images, errors). Internal: its objects are compiled into the engine and linked into the viewer;
+# never installed, and no part of the exported link interface.
+set(vk_setup_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/gpu/vk_setup.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/gpu/device.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gpu/requirements.cpp)
+add_library(lightshafts_vk_setup OBJECT ${vk_setup_sources})
+set_target_properties(lightshafts_vk_setup PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(lightshafts_vk_setup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(lightshafts_vk_setup PUBLIC cxx_std_20)
+target_compile_definitions(lightshafts_vk_setup PRIVATE VK_NO_PROTOTYPES)
+target_link_libraries(lightshafts_vk_setup PUBLIC Vulkan::Headers PRIVATE lightshafts_warnings)
+
 file(GLOB_RECURSE engine_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(lightshafts_engine ${engine_sources})
+list(REMOVE_ITEM engine_sources ${vk_setup_sources})
+add_library(lightshafts_engine ${engine_sources} $<TARGET_OBJECTS:lightshafts_vk_setup>)
 add_library(lightshafts::engine ALIAS lightshafts_engine)
 set_target_properties(lightshafts_engine PROPERTIES OUTPUT_NAME lightshafts EXPORT_NAME engine
   POSITION_INDEPENDENT_CODE ON)

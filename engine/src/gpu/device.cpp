@@ -23,6 +23,10 @@ const char* resultName(VkResult r) {
     LS_CASE(VK_ERROR_TOO_MANY_OBJECTS)
     LS_CASE(VK_ERROR_FORMAT_NOT_SUPPORTED)
     LS_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
+    LS_CASE(VK_ERROR_SURFACE_LOST_KHR)
+    LS_CASE(VK_ERROR_NATIVE_WINDOW_IN_USE_KHR)
+    LS_CASE(VK_SUBOPTIMAL_KHR)
+    LS_CASE(VK_ERROR_OUT_OF_DATE_KHR)
 #undef LS_CASE
     default:
       return "VkResult error";
@@ -30,14 +34,13 @@ const char* resultName(VkResult r) {
 }
 
 uint32_t findMemoryType(const DeviceRef& dev, uint32_t typeBits, MemoryKind kind) {
-  const VkMemoryPropertyFlags want = kind == MemoryKind::HostVisible
-                                         ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                         : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
-  for (int pass = 0; pass < 2; ++pass) {
+  const VkMemoryPropertyFlags hostVisible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  VkMemoryPropertyFlags preferred = hostVisible, required = hostVisible;
+  if (kind == MemoryKind::DeviceLocal) preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, required = 0;
+  if (kind == MemoryKind::HostReadback) preferred |= VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+  for (const VkMemoryPropertyFlags want : {preferred, required}) {
     for (uint32_t i = 0; i < dev.memory.memoryTypeCount; ++i) {
-      if (!(typeBits & (1u << i))) continue;
-      const VkMemoryPropertyFlags f = dev.memory.memoryTypes[i].propertyFlags;
-      if ((f & want) == want || (pass == 1 && kind == MemoryKind::DeviceLocal)) return i;
+      if ((typeBits & (1u << i)) && (dev.memory.memoryTypes[i].propertyFlags & want) == want) return i;
     }
   }
   throw VulkanError("no suitable Vulkan memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
@@ -81,7 +84,7 @@ Buffer::Buffer(const DeviceRef& dev, VkDeviceSize size, VkBufferUsageFlags usage
   if (r != VK_SUCCESS) memory_ = VK_NULL_HANDLE, fail("vkAllocateMemory", req.size, r);
   r = dev.fn->vkBindBufferMemory(dev.device, buffer_, memory_, 0);
   if (r != VK_SUCCESS) fail("vkBindBufferMemory", 0, r);
-  if (kind == MemoryKind::HostVisible) {
+  if (kind != MemoryKind::DeviceLocal) {
     r = dev.fn->vkMapMemory(dev.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_);
     if (r != VK_SUCCESS) mapped_ = nullptr, fail("vkMapMemory", 0, r);
   }
@@ -184,6 +187,23 @@ VkBufferMemoryBarrier2 bufferBarrier(VkBuffer buffer, VkPipelineStageFlags2 srcS
   b.buffer = buffer;
   b.offset = 0;
   b.size = VK_WHOLE_SIZE;
+  return b;
+}
+
+VkImageMemoryBarrier2 imageBarrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                                   VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
+                                   VkAccessFlags2 dstAccess) {
+  VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+  b.srcStageMask = srcStage;
+  b.srcAccessMask = srcAccess;
+  b.dstStageMask = dstStage;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {aspect, 0, 1, 0, 1};
   return b;
 }
 

@@ -1,4 +1,5 @@
-// Internal GPU layer: a device reference, error checking, RAII buffers and images.
+// Internal GPU layer: a device reference, error checking, RAII buffers and images, barriers. Shared
+// by the renderer, the headless context and lightshafts-view (the lightshafts_vk_setup target).
 // Exceptions are used inside the module and turned into lightshafts::Error at the API boundary.
 #pragma once
 
@@ -17,6 +18,7 @@ struct VulkanError : std::runtime_error {
 
 const char* resultName(VkResult r);
 
+// Throws VulkanError "<what> failed: VK_ERROR_..." unless r is VK_SUCCESS.
 inline void check(VkResult r, const char* what) {
   if (r != VK_SUCCESS) throw VulkanError(std::string(what) + " failed: " + resultName(r), r);
 }
@@ -29,9 +31,11 @@ struct DeviceRef {
   const VkAllocationCallbacks* allocator = nullptr;
 };
 
-enum class MemoryKind { DeviceLocal, HostVisible };
+// HostVisible and HostReadback buffers are persistently mapped.
+enum class MemoryKind { DeviceLocal, HostVisible, HostReadback };
 
-// Picks a memory type: DeviceLocal prefers DEVICE_LOCAL; HostVisible needs HOST_VISIBLE|COHERENT.
+// Picks a memory type: DeviceLocal prefers DEVICE_LOCAL; HostVisible needs HOST_VISIBLE|COHERENT;
+// HostReadback (the host reads what the device wrote) needs the same and prefers HOST_CACHED too.
 uint32_t findMemoryType(const DeviceRef& dev, uint32_t typeBits, MemoryKind kind);
 
 class Buffer {
@@ -45,7 +49,7 @@ class Buffer {
 
   VkBuffer handle() const { return buffer_; }
   VkDeviceSize size() const { return size_; }
-  void* mapped() const { return mapped_; }  // non-null for HostVisible buffers (persistently mapped)
+  void* mapped() const { return mapped_; }  // non-null for host-visible kinds
   explicit operator bool() const { return buffer_ != VK_NULL_HANDLE; }
 
  private:
@@ -115,6 +119,10 @@ using OwnedSampler = Owned<VkSampler, &VkFunctions::vkDestroySampler>;
 // A buffer barrier, synchronization2 style.
 VkBufferMemoryBarrier2 bufferBarrier(VkBuffer buffer, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
                                      VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
+// A layout transition of a whole single-mip, single-layer image.
+VkImageMemoryBarrier2 imageBarrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                                   VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
+                                   VkAccessFlags2 dstAccess);
 void cmdBarriers(const DeviceRef& dev, VkCommandBuffer cmd, const VkBufferMemoryBarrier2* buffers, uint32_t bufferCount,
                  const VkImageMemoryBarrier2* images = nullptr, uint32_t imageCount = 0);
 

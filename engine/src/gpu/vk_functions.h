@@ -1,10 +1,15 @@
-// Per-device Vulkan function table: the module never uses global function pointers (volk-style
-// globals would allow one device per process). Loaded from the host's vkGetInstanceProcAddr.
+// Vulkan function tables: the module never uses global function pointers (volk-style globals would
+// allow one device per process). Everything is loaded from the host's vkGetInstanceProcAddr.
+//
+// Each function is named once, in one list: what the renderer calls (VkFunctions), and what a host
+// calls besides (HostFunctions: the headless context and lightshafts-view, vk_setup.h).
 #pragma once
 
 #include <vulkan/vulkan.h>
 
 namespace lightshafts::gpu {
+
+// ---- the renderer ---------------------------------------------------------------------------------
 
 #define LIGHTSHAFTS_INSTANCE_FUNCTIONS(X)    \
   X(vkGetDeviceProcAddr)                     \
@@ -69,26 +74,132 @@ namespace lightshafts::gpu {
   X(vkCmdCopyBuffer)                    \
   X(vkCmdUpdateBuffer)
 
+// ---- a host, besides -------------------------------------------------------------------------------
+
+// Loaded with a null instance: the instance does not exist yet.
+#define LIGHTSHAFTS_HOST_GLOBAL_FUNCTIONS(X) \
+  X(vkCreateInstance)                        \
+  X(vkEnumerateInstanceLayerProperties)
+
+#define LIGHTSHAFTS_HOST_INSTANCE_FUNCTIONS(X) \
+  X(vkDestroyInstance)                         \
+  X(vkEnumeratePhysicalDevices)                \
+  X(vkGetPhysicalDeviceProperties2)            \
+  X(vkCreateDevice)
+
+// With VK_EXT_debug_utils (validation on).
+#define LIGHTSHAFTS_DEBUG_UTILS_FUNCTIONS(X) \
+  X(vkCreateDebugUtilsMessengerEXT)          \
+  X(vkDestroyDebugUtilsMessengerEXT)
+
+// With VK_KHR_surface (a window).
+#define LIGHTSHAFTS_SURFACE_FUNCTIONS(X)       \
+  X(vkGetPhysicalDeviceSurfaceSupportKHR)      \
+  X(vkGetPhysicalDeviceSurfaceCapabilitiesKHR) \
+  X(vkGetPhysicalDeviceSurfaceFormatsKHR)      \
+  X(vkDestroySurfaceKHR)
+
+#define LIGHTSHAFTS_HOST_DEVICE_FUNCTIONS(X) \
+  X(vkDestroyDevice)                         \
+  X(vkGetDeviceQueue)                        \
+  X(vkDeviceWaitIdle)                        \
+  X(vkCreateCommandPool)                     \
+  X(vkDestroyCommandPool)                    \
+  X(vkAllocateCommandBuffers)                \
+  X(vkResetCommandBuffer)                    \
+  X(vkBeginCommandBuffer)                    \
+  X(vkEndCommandBuffer)                      \
+  X(vkQueueSubmit)                           \
+  X(vkCreateFence)                           \
+  X(vkDestroyFence)                          \
+  X(vkWaitForFences)                         \
+  X(vkResetFences)                           \
+  X(vkCreateSemaphore)                       \
+  X(vkDestroySemaphore)                      \
+  X(vkCmdClearColorImage)                    \
+  X(vkCmdCopyImageToBuffer)                  \
+  X(vkCmdCopyBufferToImage)
+
+// With VK_KHR_swapchain (a window).
+#define LIGHTSHAFTS_SWAPCHAIN_FUNCTIONS(X) \
+  X(vkCreateSwapchainKHR)                  \
+  X(vkDestroySwapchainKHR)                 \
+  X(vkGetSwapchainImagesKHR)               \
+  X(vkAcquireNextImageKHR)                 \
+  X(vkQueuePresentKHR)
+
+#define LIGHTSHAFTS_DECLARE_FUNCTION(name) PFN_##name name = nullptr;
+// Inside a loader: returns the name of a function that cannot be loaded.
+#define LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION(name)                                    \
+  name = reinterpret_cast<PFN_##name>(vkGetInstanceProcAddr(instance, #name)); \
+  if (!name) return #name;
+#define LIGHTSHAFTS_LOAD_DEVICE_FUNCTION(name)                                  \
+  name = reinterpret_cast<PFN_##name>(vkGetDeviceProcAddr(device, #name)); \
+  if (!name) return #name;
+
 struct VkFunctions {
-#define LIGHTSHAFTS_DECLARE(name) PFN_##name name = nullptr;
-  LIGHTSHAFTS_INSTANCE_FUNCTIONS(LIGHTSHAFTS_DECLARE)
-  LIGHTSHAFTS_DEVICE_FUNCTIONS(LIGHTSHAFTS_DECLARE)
-#undef LIGHTSHAFTS_DECLARE
+  PFN_vkGetInstanceProcAddr vkGetInstanceProcAddr = nullptr;
+  LIGHTSHAFTS_INSTANCE_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+  LIGHTSHAFTS_DEVICE_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
 
   // Returns the name of the first function that could not be loaded, or nullptr.
   const char* load(PFN_vkGetInstanceProcAddr getInstanceProcAddr, VkInstance instance, VkDevice device) {
-#define LIGHTSHAFTS_LOAD_INSTANCE(name)                                                 \
-  name = reinterpret_cast<PFN_##name>(getInstanceProcAddr(instance, #name));           \
-  if (!name) return #name;
-    LIGHTSHAFTS_INSTANCE_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE)
-#undef LIGHTSHAFTS_LOAD_INSTANCE
-#define LIGHTSHAFTS_LOAD_DEVICE(name)                                        \
-  name = reinterpret_cast<PFN_##name>(vkGetDeviceProcAddr(device, #name)); \
-  if (!name) return #name;
-    LIGHTSHAFTS_DEVICE_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE)
-#undef LIGHTSHAFTS_LOAD_DEVICE
+    vkGetInstanceProcAddr = getInstanceProcAddr;
+    if (const char* missing = loadInstanceLevel(instance)) return missing;
+    return loadDeviceLevel(device);
+  }
+
+ protected:
+  const char* loadInstanceLevel(VkInstance instance) {
+    LIGHTSHAFTS_INSTANCE_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
+    return nullptr;
+  }
+  const char* loadDeviceLevel(VkDevice device) {
+    LIGHTSHAFTS_DEVICE_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE_FUNCTION)
     return nullptr;
   }
 };
+
+// The renderer's table and a host's own functions, loaded in three steps as the host creates its
+// instance and device (vk_setup.h does). Each returns the name of the first function that could not
+// be loaded, or nullptr; the extension groups are loaded only where the extension is enabled.
+struct HostFunctions : VkFunctions {
+  LIGHTSHAFTS_HOST_GLOBAL_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+  LIGHTSHAFTS_HOST_INSTANCE_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+  LIGHTSHAFTS_DEBUG_UTILS_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+  LIGHTSHAFTS_SURFACE_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+  LIGHTSHAFTS_HOST_DEVICE_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+  LIGHTSHAFTS_SWAPCHAIN_FUNCTIONS(LIGHTSHAFTS_DECLARE_FUNCTION)
+
+  const char* loadGlobal(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
+    vkGetInstanceProcAddr = getInstanceProcAddr;
+    const VkInstance instance = VK_NULL_HANDLE;
+    LIGHTSHAFTS_HOST_GLOBAL_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
+    return nullptr;
+  }
+  const char* loadInstance(VkInstance instance, bool debugUtils, bool surface) {
+    if (const char* missing = loadInstanceLevel(instance)) return missing;
+    LIGHTSHAFTS_HOST_INSTANCE_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
+    if (debugUtils) {
+      LIGHTSHAFTS_DEBUG_UTILS_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
+    }
+    if (surface) {
+      LIGHTSHAFTS_SURFACE_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
+    }
+    return nullptr;
+  }
+  const char* loadDevice(VkDevice device, bool swapchain) {
+    LIGHTSHAFTS_HOST_DEVICE_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE_FUNCTION)  // first: vkDestroyDevice
+    if (const char* missing = loadDeviceLevel(device)) return missing;
+    if (swapchain) {
+      LIGHTSHAFTS_SWAPCHAIN_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE_FUNCTION)
+    }
+    return nullptr;
+  }
+};
+
+#undef LIGHTSHAFTS_DECLARE_FUNCTION
+#undef LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION
+#undef LIGHTSHAFTS_LOAD_DEVICE_FUNCTION
 
 }  // namespace lightshafts::gpu
