@@ -21,4 +21,5 @@ endforeach()
 
 add_executable(lightshafts-view main.cpp viewer.cpp vk_host.cpp tonemap_pass.cpp camera.cpp ${view_shader_headers})
 target_include_directories(lightshafts-view PRIVATE ${gen_dir})
-target_link_libraries(lightshafts-view PRIVATE lightshafts_tool_common glfw lightshafts_warnings)
+# Its Vulkan set-up is the engine's internal lightshafts_vk_setup, shared with the headless context.
+target_link_libraries(lightshafts-view PRIVATE lightshafts_tool_common lightshafts_vk_setup glfw lightshafts_warnings)

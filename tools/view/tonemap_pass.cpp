@@ -17,30 +17,30 @@ static_assert(sizeof(Push) == 16);
 }  // namespace
 
 TonemapPass::TonemapPass(const WindowHost& host, uint32_t slots) : host_(host) {
-  const Vk& vk = host.vk();
+  const gpu::HostFunctions& vk = host.vk();
   const VkDevice device = host.device();
   VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
   sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  check(vk.vkCreateSampler(device, &sci, nullptr, &sampler_), "vkCreateSampler");
+  gpu::check(vk.vkCreateSampler(device, &sci, nullptr, &sampler_), "vkCreateSampler");
   VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, &sampler_};
   VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   lci.bindingCount = 1;
   lci.pBindings = &b;
-  check(vk.vkCreateDescriptorSetLayout(device, &lci, nullptr, &setLayout_), "vkCreateDescriptorSetLayout");
+  gpu::check(vk.vkCreateDescriptorSetLayout(device, &lci, nullptr, &setLayout_), "vkCreateDescriptorSetLayout");
   VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, slots};
   VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   pci.maxSets = slots;
   pci.poolSizeCount = 1;
   pci.pPoolSizes = &size;
-  check(vk.vkCreateDescriptorPool(device, &pci, nullptr, &pool_), "vkCreateDescriptorPool");
+  gpu::check(vk.vkCreateDescriptorPool(device, &pci, nullptr, &pool_), "vkCreateDescriptorPool");
   sets_.resize(slots);
   for (VkDescriptorSet& set : sets_) {
     VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     ai.descriptorPool = pool_;
     ai.descriptorSetCount = 1;
     ai.pSetLayouts = &setLayout_;
-    check(vk.vkAllocateDescriptorSets(device, &ai, &set), "vkAllocateDescriptorSets");
+    gpu::check(vk.vkAllocateDescriptorSets(device, &ai, &set), "vkAllocateDescriptorSets");
   }
   VkPushConstantRange pc{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
   VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -48,11 +48,11 @@ TonemapPass::TonemapPass(const WindowHost& host, uint32_t slots) : host_(host) {
   plci.pSetLayouts = &setLayout_;
   plci.pushConstantRangeCount = 1;
   plci.pPushConstantRanges = &pc;
-  check(vk.vkCreatePipelineLayout(device, &plci, nullptr, &layout_), "vkCreatePipelineLayout");
+  gpu::check(vk.vkCreatePipelineLayout(device, &plci, nullptr, &layout_), "vkCreatePipelineLayout");
 }
 
 TonemapPass::~TonemapPass() {
-  const Vk& vk = host_.vk();
+  const gpu::HostFunctions& vk = host_.vk();
   const VkDevice device = host_.device();
   if (pipeline_) vk.vkDestroyPipeline(device, pipeline_, nullptr);
   if (layout_) vk.vkDestroyPipelineLayout(device, layout_, nullptr);
@@ -63,7 +63,7 @@ TonemapPass::~TonemapPass() {
 
 void TonemapPass::setTargetFormat(VkFormat format) {
   if (format == format_ && pipeline_) return;
-  const Vk& vk = host_.vk();
+  const gpu::HostFunctions& vk = host_.vk();
   const VkDevice device = host_.device();
   if (pipeline_) vk.vkDestroyPipeline(device, pipeline_, nullptr);
   pipeline_ = VK_NULL_HANDLE;
@@ -74,7 +74,7 @@ void TonemapPass::setTargetFormat(VkFormat format) {
     VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     mci.codeSize = code[i].second;
     mci.pCode = code[i].first;
-    check(vk.vkCreateShaderModule(device, &mci, nullptr, &modules[i]), "vkCreateShaderModule");
+    gpu::check(vk.vkCreateShaderModule(device, &mci, nullptr, &modules[i]), "vkCreateShaderModule");
   }
   VkPipelineShaderStageCreateInfo stages[2]{};
   for (int i = 0; i < 2; ++i) {
@@ -120,7 +120,7 @@ void TonemapPass::setTargetFormat(VkFormat format) {
   gci.layout = layout_;
   const VkResult r = vk.vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &pipeline_);
   for (VkShaderModule m : modules) vk.vkDestroyShaderModule(device, m, nullptr);
-  check(r, "vkCreateGraphicsPipelines (tonemap)");
+  gpu::check(r, "vkCreateGraphicsPipelines (tonemap)");
   format_ = format;
 }
 
@@ -137,7 +137,7 @@ void TonemapPass::bindRadiance(uint32_t slot, VkImageView radiance) {
 
 void TonemapPass::record(VkCommandBuffer cmd, uint32_t slot, VkExtent2D target, VkExtent2D radiance, double exposure,
                          bool encodeSrgb) const {
-  const Vk& vk = host_.vk();
+  const gpu::HostFunctions& vk = host_.vk();
   const VkViewport vp{0, 0, float(target.width), float(target.height), 0, 1};
   const VkRect2D sc{{0, 0}, target};
   vk.vkCmdSetViewport(cmd, 0, 1, &vp);

@@ -62,25 +62,14 @@ void onResize(GLFWwindow* w, int, int) { inputOf(w).resized = true; }
 
 // ---- barriers ------------------------------------------------------------------------------------
 
-void imageBarrier(const Vk& vk, VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage,
-                  VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
-  VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  b.srcStageMask = srcStage;
-  b.srcAccessMask = srcAccess;
-  b.dstStageMask = dstStage;
-  b.dstAccessMask = dstAccess;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.imageMemoryBarrierCount = 1;
-  dep.pImageMemoryBarriers = &b;
-  vk.vkCmdPipelineBarrier2(cmd, &dep);
+// A layout transition of a colour image.
+void transition(const gpu::DeviceRef& dev, VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage,
+                VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+  const VkImageMemoryBarrier2 b = gpu::imageBarrier(image, VK_IMAGE_ASPECT_COLOR_BIT, from, to, srcStage, srcAccess, dstStage, dstAccess);
+  gpu::cmdBarriers(dev, cmd, nullptr, 0, &b, 1);
 }
 
-void hostReadBarrier(const Vk& vk, VkCommandBuffer cmd) {
+void hostReadBarrier(const gpu::HostFunctions& vk, VkCommandBuffer cmd) {
   VkMemoryBarrier2 m{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
   m.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
   m.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
@@ -92,7 +81,7 @@ void hostReadBarrier(const Vk& vk, VkCommandBuffer cmd) {
   vk.vkCmdPipelineBarrier2(cmd, &dep);
 }
 
-void copyImageToBuffer(const Vk& vk, VkCommandBuffer cmd, VkImage image, VkExtent2D extent, VkBuffer buffer) {
+void copyImageToBuffer(const gpu::HostFunctions& vk, VkCommandBuffer cmd, VkImage image, VkExtent2D extent, VkBuffer buffer) {
   VkBufferImageCopy region{};
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {extent.width, extent.height, 1};
@@ -105,8 +94,8 @@ struct FrameSlot {
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
   VkSemaphore acquired = VK_NULL_HANDLE;
-  HostImage radiance;          // the renderer's colour target for this slot
-  HostBuffer readback;         // RGBA32F copy of `radiance` when metering the exposure
+  gpu::Image radiance;         // the renderer's colour target for this slot
+  gpu::Buffer readback;        // RGBA32F copy of `radiance` when metering the exposure
   bool submitted = false;
   bool readbackPending = false;
   bool screenshotPending = false;
@@ -133,6 +122,7 @@ class Viewer {
   void destroyTargets();
   bool frame(bool screenshotFrame);  // false: the swapchain was out of date, nothing was drawn
   void recordFrame(FrameSlot& s, uint32_t imageIndex, bool screenshotFrame);
+  void recordTonemap(VkCommandBuffer cmd, uint32_t imageIndex, bool screenshotFrame);
   void finishSlot(FrameSlot& s);     // after its fence: stats, exposure metering, screenshot
   void waitIdle();
   void handleInput(double dt);
@@ -167,7 +157,7 @@ class Viewer {
   double lastStatsTime_ = 0;
   bool lastExposureKnown_ = false;
 
-  HostBuffer screenshotBuffer_;
+  gpu::Buffer screenshotBuffer_;
   VkExtent2D screenshotExtent_{};
   bool screenshotReady_ = false;
 };
@@ -187,23 +177,23 @@ void Viewer::create() {
   glfwSetScrollCallback(w, onScroll);
   glfwSetFramebufferSizeCallback(w, onResize);
 
-  const Vk& vk = host_->vk();
+  const gpu::HostFunctions& vk = host_->vk();
   const VkDevice device = host_->device();
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pci.queueFamilyIndex = host_->queueFamily();
-  check(vk.vkCreateCommandPool(device, &pci, nullptr, &pool_), "vkCreateCommandPool");
+  gpu::check(vk.vkCreateCommandPool(device, &pci, nullptr, &pool_), "vkCreateCommandPool");
   for (FrameSlot& s : slots_) {
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = pool_;
     ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     ai.commandBufferCount = 1;
-    check(vk.vkAllocateCommandBuffers(device, &ai, &s.cmd), "vkAllocateCommandBuffers");
+    gpu::check(vk.vkAllocateCommandBuffers(device, &ai, &s.cmd), "vkAllocateCommandBuffers");
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    check(vk.vkCreateFence(device, &fci, nullptr, &s.fence), "vkCreateFence");
+    gpu::check(vk.vkCreateFence(device, &fci, nullptr, &s.fence), "vkCreateFence");
     VkSemaphoreCreateInfo sci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    check(vk.vkCreateSemaphore(device, &sci, nullptr, &s.acquired), "vkCreateSemaphore");
+    gpu::check(vk.vkCreateSemaphore(device, &sci, nullptr, &s.acquired), "vkCreateSemaphore");
   }
   tonemap_ = std::make_unique<TonemapPass>(*host_, kFramesInFlight);
 
@@ -218,7 +208,7 @@ void Viewer::create() {
 
 Viewer::~Viewer() {
   if (!host_) return;
-  const Vk& vk = host_->vk();
+  const gpu::HostFunctions& vk = host_->vk();
   const VkDevice device = host_->device();
   vk.vkDeviceWaitIdle(device);
   renderer_.reset();  // the device is idle with respect to everything recorded
@@ -234,11 +224,11 @@ Viewer::~Viewer() {
 
 void Viewer::destroyTargets() {
   for (FrameSlot& s : slots_) {
-    host_->destroy(s.radiance);
-    host_->destroy(s.readback);
+    s.radiance.reset();
+    s.readback.reset();
     s.readbackPending = s.screenshotPending = false;
   }
-  host_->destroy(screenshotBuffer_);
+  screenshotBuffer_.reset();
 }
 
 void Viewer::recreateTargets() {
@@ -252,36 +242,39 @@ void Viewer::recreateTargets() {
   const VkDeviceSize bytes = VkDeviceSize(renderExtent_.width) * renderExtent_.height * 16;
   for (uint32_t i = 0; i < kFramesInFlight; ++i) {
     FrameSlot& s = slots_[i];
-    s.radiance = host_->makeImage(renderExtent_.width, renderExtent_.height, kRadianceFormat,
-                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                      VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-    s.readback = host_->makeHostBuffer(bytes);
-    tonemap_->bindRadiance(i, s.radiance.view);
+    s.radiance = gpu::Image(host_->dev(), renderExtent_.width, renderExtent_.height, kRadianceFormat,
+                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                            VK_IMAGE_ASPECT_COLOR_BIT, "radiance");
+    s.readback = gpu::Buffer(host_->dev(), bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryKind::HostReadback, "exposure readback");
+    tonemap_->bindRadiance(i, s.radiance.view());
   }
-  if (sw.readable) screenshotBuffer_ = host_->makeHostBuffer(VkDeviceSize(sw.extent.width) * sw.extent.height * 4);
+  if (sw.readable)
+    screenshotBuffer_ = gpu::Buffer(host_->dev(), VkDeviceSize(sw.extent.width) * sw.extent.height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                    gpu::MemoryKind::HostReadback, "screenshot readback");
 }
 
 void Viewer::recordFrame(FrameSlot& s, uint32_t imageIndex, bool screenshotFrame) {
-  const Vk& vk = host_->vk();
-  const Swapchain& sw = host_->swapchain();
+  const gpu::HostFunctions& vk = host_->vk();
+  const gpu::DeviceRef& dev = host_->dev();
   const VkCommandBuffer cmd = s.cmd;
-  check(vk.vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
+  gpu::check(vk.vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vk.vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
+  gpu::check(vk.vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
 
   // The radiance target: cleared to 0, then the renderer adds the shafts. It hands the image
   // back in the layout it got (TRANSFER_DST) with its writes visible to the clear stage.
-  const VkImage rad = s.radiance.image;
-  imageBarrier(vk, cmd, rad, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-               VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_CLEAR_BIT,
-               VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  const VkImage rad = s.radiance.handle();
+  transition(dev, cmd, rad, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+             VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_CLEAR_BIT,
+             VK_ACCESS_2_TRANSFER_WRITE_BIT);
   const VkClearColorValue zero{};
   const VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   vk.vkCmdClearColorImage(cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &range);
   FrameInputs in;
   in.color.image = rad;
-  in.color.view = s.radiance.view;
+  in.color.view = s.radiance.view();
   in.color.layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
   in.color.lastStage = VK_PIPELINE_STAGE_2_CLEAR_BIT;
   in.color.lastAccess = VK_ACCESS_2_TRANSFER_WRITE_BIT;
@@ -298,22 +291,33 @@ void Viewer::recordFrame(FrameSlot& s, uint32_t imageIndex, bool screenshotFrame
   // frames; every frame in scripted runs, so that the last frame's exposure does not depend on timing.
   const bool meter = manualExposure_ <= 0 && (opt_.frames > 0 || meteredExposure_ <= 0 || frameIndex_ % kMeterEvery == 0);
   if (meter) {
-    imageBarrier(vk, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_CLEAR_BIT,
-                 VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
-    copyImageToBuffer(vk, cmd, rad, renderExtent_, s.readback.buffer);
-    imageBarrier(vk, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
-                 VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    transition(dev, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_CLEAR_BIT,
+               VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+    copyImageToBuffer(vk, cmd, rad, renderExtent_, s.readback.handle());
+    transition(dev, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
+               VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
   } else {
-    imageBarrier(vk, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_CLEAR_BIT,
-                 VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    transition(dev, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_CLEAR_BIT,
+               VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
   }
   s.readbackPending = meter;
   s.exposureKnown = lastExposureKnown_ = manualExposure_ > 0 || meteredExposure_ > 0;
 
-  // Tone-map into the swapchain image.
+  recordTonemap(cmd, imageIndex, screenshotFrame);
+  if (meter || screenshotFrame) hostReadBarrier(vk, cmd);
+  s.screenshotPending = screenshotFrame;
+  gpu::check(vk.vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+}
+
+// Tone-maps the slot's radiance into swapchain image imageIndex and leaves that in PRESENT_SRC
+// (copied into the screenshot buffer first on a screenshot frame).
+void Viewer::recordTonemap(VkCommandBuffer cmd, uint32_t imageIndex, bool screenshotFrame) {
+  const gpu::HostFunctions& vk = host_->vk();
+  const gpu::DeviceRef& dev = host_->dev();
+  const Swapchain& sw = host_->swapchain();
   const VkImage swap = sw.images[imageIndex];
-  imageBarrier(vk, cmd, swap, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, 0,
-               VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+  transition(dev, cmd, swap, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, 0,
+             VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
   color.imageView = sw.views[imageIndex];
   color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -329,20 +333,17 @@ void Viewer::recordFrame(FrameSlot& s, uint32_t imageIndex, bool screenshotFrame
   vk.vkCmdEndRendering(cmd);
 
   if (screenshotFrame) {  // read back what the window shows
-    imageBarrier(vk, cmd, swap, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                 VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
-                 VK_ACCESS_2_TRANSFER_READ_BIT);
-    copyImageToBuffer(vk, cmd, swap, sw.extent, screenshotBuffer_.buffer);
-    imageBarrier(vk, cmd, swap, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
-                 VK_PIPELINE_STAGE_2_NONE, 0);
+    transition(dev, cmd, swap, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+               VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+               VK_ACCESS_2_TRANSFER_READ_BIT);
+    copyImageToBuffer(vk, cmd, swap, sw.extent, screenshotBuffer_.handle());
+    transition(dev, cmd, swap, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
+               VK_PIPELINE_STAGE_2_NONE, 0);
     screenshotExtent_ = sw.extent;
   } else {
-    imageBarrier(vk, cmd, swap, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-                 VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE, 0);
+    transition(dev, cmd, swap, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+               VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE, 0);
   }
-  if (meter || screenshotFrame) hostReadBarrier(vk, cmd);
-  s.screenshotPending = screenshotFrame;
-  check(vk.vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
 }
 
 void Viewer::finishSlot(FrameSlot& s) {
@@ -360,7 +361,7 @@ void Viewer::finishSlot(FrameSlot& s) {
   if (s.readbackPending && stats.valid && !stats.overflow) {
     const size_t n = size_t(renderExtent_.width) * renderExtent_.height;
     ImageRgb img(renderExtent_.width, renderExtent_.height);
-    const float* src = static_cast<const float*>(s.readback.mapped);
+    const float* src = static_cast<const float*>(s.readback.mapped());
     for (size_t i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = src[i * 4 + c];
     const double target = tools::autoExposure(img);
@@ -375,15 +376,15 @@ void Viewer::finishSlot(FrameSlot& s) {
 }
 
 void Viewer::waitIdle() {
-  check(host_->vk().vkDeviceWaitIdle(host_->device()), "vkDeviceWaitIdle");
+  gpu::check(host_->vk().vkDeviceWaitIdle(host_->device()), "vkDeviceWaitIdle");
   for (FrameSlot& s : slots_) finishSlot(s);
 }
 
 bool Viewer::frame(bool screenshotFrame) {
-  const Vk& vk = host_->vk();
+  const gpu::HostFunctions& vk = host_->vk();
   const VkDevice device = host_->device();
   FrameSlot& s = slots_[slot_];
-  check(vk.vkWaitForFences(device, 1, &s.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  gpu::check(vk.vkWaitForFences(device, 1, &s.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
   finishSlot(s);
   host_->checkValidation();
 
@@ -391,7 +392,7 @@ bool Viewer::frame(bool screenshotFrame) {
   uint32_t imageIndex = 0;
   VkResult r = vk.vkAcquireNextImageKHR(device, swapchain, UINT64_MAX, s.acquired, VK_NULL_HANDLE, &imageIndex);
   if (r == VK_ERROR_OUT_OF_DATE_KHR) return false;
-  if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR) check(r, "vkAcquireNextImageKHR");
+  if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR) gpu::check(r, "vkAcquireNextImageKHR");
 
   updateScene();
   const Status ss = renderer_->setScene(scene_);
@@ -400,7 +401,7 @@ bool Viewer::frame(bool screenshotFrame) {
   s.frameNumber = frameIndex_;
   recordFrame(s, imageIndex, screenshotFrame);
 
-  check(vk.vkResetFences(device, 1, &s.fence), "vkResetFences");
+  gpu::check(vk.vkResetFences(device, 1, &s.fence), "vkResetFences");
   const VkSemaphore rendered = host_->swapchain().rendered[imageIndex];
   const VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
@@ -411,7 +412,7 @@ bool Viewer::frame(bool screenshotFrame) {
   si.pCommandBuffers = &s.cmd;
   si.signalSemaphoreCount = 1;
   si.pSignalSemaphores = &rendered;
-  check(vk.vkQueueSubmit(host_->queue(), 1, &si, s.fence), "vkQueueSubmit");
+  gpu::check(vk.vkQueueSubmit(host_->queue(), 1, &si, s.fence), "vkQueueSubmit");
   s.submitted = true;
 
   VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
@@ -424,10 +425,10 @@ bool Viewer::frame(bool screenshotFrame) {
   if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
     input_.resized = true;
   else
-    check(r, "vkQueuePresentKHR");
+    gpu::check(r, "vkQueuePresentKHR");
   // Until the exposure is metered, wait for the metering frame so that the next one has it.
   if (s.readbackPending && meteredExposure_ <= 0) {
-    check(vk.vkWaitForFences(device, 1, &s.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+    gpu::check(vk.vkWaitForFences(device, 1, &s.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     finishSlot(s);
   }
   slot_ = (slot_ + 1) % kFramesInFlight;
@@ -512,7 +513,7 @@ void Viewer::writeScreenshot() {
   if (!screenshotReady_) throw std::runtime_error("no frame was rendered for the screenshot");
   const uint32_t w = screenshotExtent_.width, h = screenshotExtent_.height;
   std::vector<uint8_t> rgb(size_t(w) * h * 3);
-  const uint8_t* src = static_cast<const uint8_t*>(screenshotBuffer_.mapped);
+  const uint8_t* src = static_cast<const uint8_t*>(screenshotBuffer_.mapped());
   const VkFormat f = host_->swapchain().format;
   const bool bgra = f == VK_FORMAT_B8G8R8A8_SRGB || f == VK_FORMAT_B8G8R8A8_UNORM;
   for (size_t i = 0; i < size_t(w) * h; ++i) {
