@@ -9,6 +9,12 @@
 //   lightshafts-host-example --object wall --wall-depth 5 --out wall.exr
 //
 // Exit codes: 0 ok, 2 bad input, 1 a failure (Vulkan, validation message, writing).
+//
+// Standalone on purpose: its Vulkan set-up (instance, messenger, device, images, check()) is its
+// own and does not use the engine's internal module that the headless context and lightshafts-view
+// share (engine/src/gpu/vk_setup.h). It shows what a host engine writes for itself, links the
+// system loader with prototypes like most engines, and sees the renderer only through the installed
+// headers (DeviceInfo + record()), so it proves that nothing internal is needed to embed it.
 #include <CLI/CLI.hpp>
 #include <host_spv/object_frag.h>
 #include <host_spv/object_vert.h>
