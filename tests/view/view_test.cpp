@@ -75,7 +75,7 @@ class ViewCli : public lightshafts::testing::TempDirTest {
   std::string path(const char* name) const { return (dir_ / name).string(); }
 };
 
-#define SKIP_WITHOUT_XVFB()                                                             \
+#define LIGHTSHAFTS_SKIP_WITHOUT_XVFB()                                                             \
   if (!haveXvfbRun()) GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth)"
 
 #define LIGHTSHAFTS_VIEW_OR_SKIP(r, args)                                                          \
@@ -86,7 +86,7 @@ class ViewCli : public lightshafts::testing::TempDirTest {
 // The screenshot of an animated run shows the shafts: not black, not constant, brighter toward the
 // surface (the top of the image: the default camera looks up toward the sun's side).
 TEST_F(ViewCli, ScreenshotShowsLightFromAbove) {
-  SKIP_WITHOUT_XVFB();
+  LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string png = path("view.png");
   LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + png + " --frames 3" + kScene);
   ASSERT_TRUE(fs::exists(png)) << r.out;
@@ -109,7 +109,7 @@ TEST_F(ViewCli, ScreenshotShowsLightFromAbove) {
 // Paused at t = 0 with automatic exposure: the window's image equals lightshafts-render's PNG to
 // 8-bit rounding (the GPU tone map against the CPU one, the same exposure metering).
 TEST_F(ViewCli, PausedScreenshotEqualsRenderToolPng) {
-  SKIP_WITHOUT_XVFB();
+  LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string view = path("view.png"), ref = path("render.png");
   LIGHTSHAFTS_VIEW_OR_SKIP(r, "--paused --screenshot " + view + " --frames 3" + kScene);
   const ToolRun rr = render("--png " + ref + kScene);
@@ -121,7 +121,7 @@ TEST_F(ViewCli, PausedScreenshotEqualsRenderToolPng) {
 // Animated: 3 frames 0.25 s apart end at t = 0.5 s. With a fixed exposure the screenshot equals the
 // render tool's image at --time 0.5 and differs from the one at t = 0 (the waves moved).
 TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
-  SKIP_WITHOUT_XVFB();
+  LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string view = path("view.png"), at0 = path("t0.png"), at05 = path("t05.png");
   LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01" + kScene);
   ASSERT_EQ(render("--png " + at0 + " --exposure 0.01" + kScene).code, 0);
@@ -136,7 +136,7 @@ TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
 // Device loss (VK_LAYER_LIGHTSHAFTS_fault, tests/fault_layer) at the viewer's second submission:
 // exit 1 with one line naming VK_ERROR_DEVICE_LOST, no screenshot, within a time bound.
 TEST_F(ViewCli, DeviceLossExits1WithOneLine) {
-  SKIP_WITHOUT_XVFB();
+  LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string faultEnv = lightshafts::testing::faultLayerEnv(1);
   if (faultEnv.empty()) GTEST_SKIP() << "LIGHTSHAFTS_FAULT_LAYER_DIR does not hold the fault layer (run through ctest)";
   const std::string png = path("view.png");
