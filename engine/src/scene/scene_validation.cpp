@@ -1,0 +1,318 @@
+// lightshafts: the JSON scene format's validation (scene.h: validateScene; docs/scene-format.md
+// lists every bound), the checks the reader shares before it narrows a value, and the wording of
+// every SceneError message (scene_json.h).
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include "scene_json.h"
+
+namespace lightshafts {
+namespace scene_json {
+
+namespace {
+
+// Bounds that are not in Limits (docs/scene-format.md lists them all).
+constexpr double kMaxCoordinate = 1e5;  // [m] camera points and surface centre: float32 on the GPU
+constexpr double kMaxDistance = 1e5;    // [m] render.max_distance and surface.size
+constexpr double kMinExtinction = 1e-9; // [1/m] a + b in every channel
+
+// Memory estimates used to refuse huge sizes before anything is allocated (they are deliberately
+// generous upper bounds of what the renderer keeps per item, not exact figures):
+//   surface: 48 B per vertex (position, normal, refraction vector, flux: 12 floats) plus 200 B per
+//            triangle illumination volume (its decomposed screen geometry), i.e.
+//            bytes(N) = 48 N^2 + 200 * 2 (N - 1)^2 for N vertices per side;
+//   image:   32 B per pixel (an RGBA32F render target plus its host copy), bytes = 32 W H.
+constexpr double kBytesPerVertex = 48.0;
+constexpr double kBytesPerVolume = 200.0;
+constexpr double kBytesPerPixel = 32.0;
+
+double surfaceBytes(double n) { return kBytesPerVertex * n * n + kBytesPerVolume * 2.0 * (n - 1.0) * (n - 1.0); }
+
+// A key a path shows as it is (camera.width), not quoted (camera["fov y"]).
+bool isPlainKey(const std::string& key) {
+  return !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Messages
+
+// Vectors: "[1, 2, -3]". Static rather than in the unnamed namespace, so that it overloads
+// fmt(double) instead of hiding it there.
+template <size_t N>
+static std::string fmt(const std::array<double, N>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < N; ++i) {
+    if (i > 0) s += ", ";
+    s += fmt(v[i]);
+  }
+  return s + "]";
+}
+
+std::string sanitize(std::string_view s, bool asciiOnly) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7f || (asciiOnly && u >= 0x80)) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw SceneError(sanitize((path.empty() ? std::string("scene") : path) + ": " + what, false));
+}
+
+// Shortest text that reads back as the same double: plain notation for ordinary magnitudes ("95",
+// "0.35", "100000"), exponent notation for tiny and huge ones ("1e-09", "1e+21"); "nan", "inf".
+std::string fmt(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  const double a = std::abs(v);
+  const auto format = (a == 0.0 || (a >= 1e-5 && a < 1e15)) ? std::chars_format::fixed : std::chars_format::scientific;
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, format);
+  return std::string(buf, r.ptr);
+}
+
+std::string formatBytes(double bytes) {
+  static constexpr const char* kUnits[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  size_t u = 0;
+  while (bytes >= 1024.0 && u + 1 < std::size(kUnits)) {
+    bytes /= 1024.0;
+    ++u;
+  }
+  char buf[64];
+  if (u == 0 || bytes >= 100.0) std::snprintf(buf, sizeof buf, "%.0f %s", bytes, kUnits[u]);
+  else if (bytes >= 10.0) std::snprintf(buf, sizeof buf, "%.1f %s", bytes, kUnits[u]);
+  else std::snprintf(buf, sizeof buf, "%.2f %s", bytes, kUnits[u]);
+  return buf;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = Json(s).dump(-1, ' ', true, Json::error_handler_t::replace);
+  if (q.size() > kMaxQuoted) q = q.substr(0, kMaxQuoted - 4) + "...\"";
+  return q;
+}
+
+std::string child(const std::string& path, const std::string& key) {
+  if (!isPlainKey(key)) return path + "[" + quote(key) + "]";
+  return path.empty() ? key : path + "." + key;
+}
+
+std::string child(const std::string& path, size_t index) { return path + "[" + std::to_string(index) + "]"; }
+
+// ---------------------------------------------------------------------------------------------
+// Checks shared by the parser (before narrowing) and validateScene.
+
+void checkImageSize(double w, double h, const std::string& wShown, const std::string& hShown) {
+  constexpr Limits kLim = limits();
+  const bool wideW = w > kLim.maxImageSide, wideH = h > kLim.maxImageSide;
+  if (!wideW && !wideH && w * h <= static_cast<double>(kLim.maxPixels)) return;
+  const std::string path = wideW ? "camera.width" : wideH ? "camera.height" : "camera";
+  fail(path, wShown + " x " + hShown + " pixels would need " + formatBytes(kBytesPerPixel * w * h) +
+                 " of memory; the limit is " + std::to_string(kLim.maxImageSide) + " per side and " +
+                 std::to_string(kLim.maxPixels) + " pixels");
+}
+
+void checkResolution(double n, const std::string& shown) {
+  constexpr Limits kLim = limits();
+  if (n < 2.0) fail("surface.resolution", "must be >= 2 vertices per side, got " + shown);
+  if (n > kLim.maxResolution) {
+    fail("surface.resolution", shown + " vertices per side would need " + formatBytes(surfaceBytes(n)) +
+                                   " of GPU memory; the limit is " + std::to_string(kLim.maxResolution));
+  }
+}
+
+void checkWaveCount(size_t n) {
+  if (n > limits().maxWaves) {
+    fail("surface.waves", std::to_string(n) + " waves given; the limit is " + std::to_string(limits().maxWaves));
+  }
+}
+
+void checkCountRange(const std::string& path, uint64_t v, uint64_t lo, uint64_t hi) {
+  if (v < lo || v > hi) {
+    fail(path, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+  }
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Range checks on doubles (NaN fails every one of them).
+
+std::string withUnit(const std::string& s, const char* unit) { return *unit ? s + " " + unit : s; }
+
+void checkFinite(const std::string& path, double v) {
+  if (!std::isfinite(v)) fail(path, "must be a finite number, got " + fmt(v));
+}
+
+void checkAtLeast(const std::string& path, double v, double lo, bool inclusive, const char* unit) {
+  const bool ok = inclusive ? v >= lo : v > lo;
+  if (!ok || !std::isfinite(v)) fail(path, withUnit(std::string("must be ") + (inclusive ? ">= " : "> ") + fmt(lo), unit) + ", got " + fmt(v));
+}
+
+void checkInterval(const std::string& path, double v, double lo, bool loIncl, double hi, bool hiIncl, const char* unit) {
+  const bool ok = (loIncl ? v >= lo : v > lo) && (hiIncl ? v <= hi : v < hi);
+  if (!ok) {
+    fail(path, withUnit("must be in " + std::string(loIncl ? "[" : "(") + fmt(lo) + ", " + fmt(hi) + (hiIncl ? "]" : ")"), unit) +
+                   ", got " + fmt(v));
+  }
+}
+
+void checkRgb(const std::string& path, const Rgb& c, const char* unit) {
+  for (const double v : c) {
+    if (!(v >= 0.0) || !std::isfinite(v)) fail(path, withUnit("must be >= 0", unit) + " in every channel, got " + fmt(c));
+  }
+}
+
+template <size_t N>
+void checkPoint(const std::string& path, const std::array<double, N>& p) {
+  for (const double v : p) {
+    if (!(std::abs(v) <= kMaxCoordinate)) {
+      fail(path, "every coordinate must be in [-" + fmt(kMaxCoordinate) + ", " + fmt(kMaxCoordinate) + "] m, got " + fmt(p));
+    }
+  }
+}
+
+// Unit vector of v, scaled first so that tiny or huge (finite) vectors do not under/overflow.
+// Returns false for the zero vector.
+bool normalized(const Vec3& v, Vec3& out) {
+  const double m = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])});
+  if (!(m > 0.0) || !std::isfinite(m)) return false;
+  const Vec3 s{v[0] / m, v[1] / m, v[2] / m};
+  const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  out = {s[0] / len, s[1] / len, s[2] / len};
+  return true;
+}
+
+// The view of a camera (or a keyframe at `path`): look_at differs from position, up is neither
+// zero nor parallel to the view direction.
+void checkView(const std::string& path, const Vec3& position, const Vec3& lookAt, const Vec3& up, const std::string& upPath) {
+  const Vec3 view{lookAt[0] - position[0], lookAt[1] - position[1], lookAt[2] - position[2]};
+  Vec3 f{}, u{};
+  if (!normalized(view, f) || std::sqrt(view[0] * view[0] + view[1] * view[1] + view[2] * view[2]) < 1e-9) {
+    fail(child(path, "look_at"), "must differ from " + path + ".position (the view direction is look_at - position), got " + fmt(lookAt));
+  }
+  if (!normalized(up, u)) fail(upPath, "must not be the zero vector");
+  const Vec3 side{f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2], f[0] * u[1] - f[1] * u[0]};
+  if (std::sqrt(side[0] * side[0] + side[1] * side[1] + side[2] * side[2]) < 1e-6) {
+    fail(upPath, "must not be parallel to the view direction of " + path + " (look_at - position = " + fmt(view) + "), got " + fmt(up));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sections, in the order of the document (the first problem found is the one reported).
+
+void validateKeyframes(const Camera& c) {
+  if (c.keyframes.size() > limits().maxKeyframes)
+    fail("camera.keyframes", std::to_string(c.keyframes.size()) + " keyframes given; the limit is " +
+                                 std::to_string(limits().maxKeyframes));
+  for (size_t i = 0; i < c.keyframes.size(); ++i) {
+    const std::string path = child("camera.keyframes", i);
+    const CameraKeyframe& k = c.keyframes[i];
+    checkAtLeast(child(path, "time"), k.time, 0.0, true, "s");
+    if (i > 0 && !(k.time > c.keyframes[i - 1].time))
+      fail(child(path, "time"), "keyframe times must increase strictly, got " + fmt(k.time) + " s after " +
+                                    fmt(c.keyframes[i - 1].time) + " s");
+    checkPoint(child(path, "position"), k.position);
+    checkPoint(child(path, "look_at"), k.lookAt);
+    checkInterval(child(path, "fov_y_deg"), k.fovYDeg, 0.0, false, 179.0, true, "degrees");
+    checkView(path, k.position, k.lookAt, c.up, "camera.up");
+  }
+}
+
+void validateCamera(const Camera& c) {
+  checkPoint("camera.position", c.position);
+  checkPoint("camera.look_at", c.lookAt);
+  for (const double v : c.up) checkFinite("camera.up", v);
+  checkInterval("camera.fov_y_deg", c.fovYDeg, 0.0, false, 179.0, true, "degrees");
+  if (c.width < 1) fail("camera.width", "expected a positive integer, got 0");
+  if (c.height < 1) fail("camera.height", "expected a positive integer, got 0");
+  checkImageSize(c.width, c.height, std::to_string(c.width), std::to_string(c.height));
+  checkView("camera", c.position, c.lookAt, c.up, "camera.up");
+  validateKeyframes(c);
+}
+
+void validateSun(const Sun& s) {
+  checkInterval("sun.zenith_deg", s.zenithDeg, 0.0, true, 90.0, true, "degrees");
+  checkFinite("sun.azimuth_deg", s.azimuthDeg);
+  checkRgb("sun.irradiance", s.irradiance, "W/m^2");
+  checkInterval("sun.angular_diameter_deg", s.angularDiameterDeg, 0.0, true, 10.0, true, "degrees");
+}
+
+void validateWater(const Water& w) {
+  checkInterval("water.ior", w.ior, 1.0, true, 3.0, true, "");
+  checkRgb("water.absorption", w.absorption, "1/m");
+  checkRgb("water.scattering", w.scattering, "1/m");
+  static constexpr const char* kChannel[] = {"red", "green", "blue"};
+  for (size_t i = 0; i < 3; ++i) {
+    const double ext = w.absorption[i] + w.scattering[i];
+    if (!(ext >= kMinExtinction)) {
+      fail("water.absorption", "absorption + scattering (the extinction) must be >= 1e-9 1/m in every channel, got " +
+                                   fmt(ext) + " in the " + kChannel[i] + " channel");
+    }
+  }
+  checkNamed("water.phase.model", w.phase);
+  if (w.phase == PhaseModel::HenyeyGreenstein) checkInterval("water.phase.g", w.g, -1.0, false, 1.0, false, "");
+  checkRgb("water.ambient", w.ambient, "W/(m^2 sr)");
+}
+
+void validateSurface(const Surface& sf) {
+  checkInterval("surface.size", sf.size, 0.0, false, kMaxDistance, true, "m");
+  checkPoint("surface.center", sf.center);
+  checkResolution(sf.resolution, std::to_string(sf.resolution));
+  checkWaveCount(sf.waves.size());
+  for (size_t i = 0; i < sf.waves.size(); ++i) {
+    const std::string path = child("surface.waves", i);
+    const Wave& wv = sf.waves[i];
+    checkAtLeast(child(path, "amplitude"), wv.amplitude, 0.0, true, "m");
+    checkAtLeast(child(path, "wavelength"), wv.wavelength, 0.0, false, "m");
+    checkFinite(child(path, "direction_deg"), wv.directionDeg);
+    checkFinite(child(path, "phase_deg"), wv.phaseDeg);
+  }
+  checkAtLeast("surface.time", sf.time, 0.0, true, "s");
+}
+
+void validateRender(const Render& r) {
+  checkInterval("render.max_distance", r.maxDistance, 0.0, false, kMaxDistance, true, "m");
+  checkInterval("render.tolerance", r.tolerance, 1e-30, true, 0.1, true, "");
+  checkNamed("render.method", r.method);
+  checkNamed("render.decomposition", r.decomposition);
+  checkNamed("render.quadrature", r.quadrature);
+  checkInterval("render.shape_tolerance", r.shapeTolerance, 0.01, true, 100.0, true, "");
+  checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
+  checkCountRange("render.segments", r.segments, 1, kMaxSegments);
+  checkCountRange("render.slabs", r.slabs, 1, kMaxSlabs);
+}
+
+}  // namespace
+}  // namespace scene_json
+
+void validateScene(const Scene& s) {
+  using namespace scene_json;
+  validateCamera(s.camera);
+  validateSun(s.sun);
+  validateWater(s.water);
+  validateSurface(s.surface);
+  checkRgb("sky.radiance", s.sky.radiance, "W/(m^2 sr)");
+  validateRender(s.render);
+}
+
+}  // namespace lightshafts
