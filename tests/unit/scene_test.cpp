@@ -333,6 +333,47 @@ TEST(SceneJson, BriefExampleMessagesVerbatim) {
   EXPECT_PREFIX(errorOf(R"({"camera": {"fov": 60}})"), "camera.fov: unknown key");
 }
 
+// An unknown name lists every name (the lists come from the enumerations' mappings), a name that
+// is only close is not taken for the first one, and every name reads back as its own value.
+TEST(SceneJson, EnumerationNamesAreExactAndListedInFull) {
+  EXPECT_EQ(errorOf(R"({"render": {"method": "fast"}})"),
+            R"(render.method: unknown method "fast" (expected "proposed", "reference" or "conventional"))");
+  EXPECT_EQ(errorOf(R"({"render": {"method": "Proposed"}})"),
+            R"(render.method: unknown method "Proposed" (expected "proposed", "reference" or "conventional"))");
+  EXPECT_EQ(errorOf(R"({"render": {"decomposition": "cubes"}})"),
+            R"(render.decomposition: unknown decomposition "cubes" (expected "volumes" or "tetrahedra"))");
+  EXPECT_EQ(errorOf(R"({"render": {"quadrature": ""}})"),
+            R"(render.quadrature: unknown quadrature "" (expected "closed_form", "gauss2" or "gauss4"))");
+  EXPECT_EQ(errorOf(R"({"water": {"phase": {}}})"),
+            R"(water.phase.model: missing (expected "isotropic" or "henyey_greenstein"))");
+  EXPECT_EQ(errorOf(R"({"water": {"phase": {"model": "isotropic", "g": 0}}})"),
+            R"(water.phase.g: only allowed with "model": "henyey_greenstein")");
+
+  const Scene s = parseScene(R"({"render": {"method": "conventional", "decomposition": "tetrahedra", "quadrature": "gauss4"},
+                                 "water": {"phase": {"model": "isotropic"}}})");
+  EXPECT_EQ(s.render.method, Method::Conventional);
+  EXPECT_EQ(s.render.decomposition, Decomposition::Tetrahedra);
+  EXPECT_EQ(s.render.quadrature, Quadrature::Gauss4);
+  EXPECT_EQ(s.water.phase, PhaseModel::Isotropic);
+  EXPECT_EQ(parseScene(R"({"render": {"method": "reference", "quadrature": "gauss2"}})").render.quadrature, Quadrature::Gauss2);
+  EXPECT_EQ(parseScene(R"({"render": {"method": "reference"}})").render.method, Method::Reference);
+
+  Scene bad;
+  bad.render.decomposition = static_cast<Decomposition>(2);
+  EXPECT_EQ(validationErrorOf(bad), "render.decomposition: invalid value 2");
+  bad = Scene{};
+  bad.render.quadrature = static_cast<Quadrature>(3);
+  EXPECT_EQ(validationErrorOf(bad), "render.quadrature: invalid value 3");
+  bad = Scene{};
+  bad.water.phase = static_cast<PhaseModel>(2);
+  try {
+    sceneToJson(bad);
+    ADD_FAILURE() << "sceneToJson accepted an unnamed phase model";
+  } catch (const SceneError& e) {
+    EXPECT_STREQ(e.what(), "water.phase.model: invalid value 2");
+  }
+}
+
 TEST(SceneJson, NonFiniteNumbersAreRejected) {
   // NaN/Infinity are not JSON: as strings they are the wrong type, as literals a syntax error.
   EXPECT_PREFIX(errorOf(R"({"water": {"ior": "NaN"}})"), "water.ior: expected a number");
