@@ -270,6 +270,18 @@ struct Piece {
   double alpha[4], beta[4];  // g(s; l) = sum_i (alpha_i + beta_i l) s^i
 };
 
+// Where the integrand can jump along the ray within (0, len): the crossings of one chunk's boundary
+// and, in chunks that may fold, of its fold surfaces (at most 2 caps + 3 patches x 2 + 4 fold roots).
+struct Cuts {
+  explicit Cuts(double rayLength) : len(rayLength) {}
+  void add(double x) {
+    if (x > 0.0 && x < len && n < 24) l[n++] = x;
+  }
+  double len;
+  double l[24];
+  int n = 0;
+};
+
 struct Panel {
   double a, b;
   double val[3], err[3];
@@ -288,10 +300,26 @@ class PixelIntegrator {
 
  private:
   Vec3 viewDirection(uint32_t i, uint32_t j) const;
+  void addAmbientAndSurface(const RayEnd& end, RadianceTerms& out) const;
+  void collectPanels(double shaftLen);
   void addChunk(uint32_t chunk, double len);
+  Piece chunkPiece(const Volume& v, uint32_t index) const;
+  void boundaryCrossings(const Piece& pc, Cuts& cuts) const;
+  void sidePatchCrossings(const Piece& pc, const Vec3& Si, const Vec3& Ti, const Vec3& Sj, const Vec3& Tj, Cuts& cuts) const;
+  void addPieces(const Piece& pc, bool focal, Cuts& cuts);
   int preimages(const Piece& pc, double l, double s[3], double w1[3], double w2[3]) const;
   void integrand(const Piece& pc, double l, double out[3]);
   void panel(uint32_t piece, double a, double b, uint32_t depth, Panel& out);
+  double firstPass();
+  void refine(double errSum, double relTol);
+  void addShafts(RadianceTerms& out) const;
+  // Max-heap order of panel indices by priority (ties: the lower index first), for heap_.
+  auto heapOrder() const {
+    return [this](uint32_t x, uint32_t y) {
+      const double px = panels_[x].priority, py = panels_[y].priority;
+      return px < py || (px == py && x > y);
+    };
+  }
 
   const Model& m_;
   Vec3 e_{}, v_{}, b1_{}, b2_{};
@@ -398,13 +426,12 @@ double rayTriangle(const Vec3& e, const Vec3& v, const Vec3& p0, const Vec3& e1,
   return dot(e2, qv) * inv;
 }
 
-void PixelIntegrator::addChunk(uint32_t chunk, double len) {
-  const Model::Chunk& ch = m_.chunks[chunk];
-  const Volume& v = m_.volumes[ch.volume];
+// The chunk's data for the current ray: the cubic g(s; l) whose roots in s are the preimages.
+Piece PixelIntegrator::chunkPiece(const Volume& v, uint32_t index) const {
   Piece pc;
   pc.volume = &v;
-  pc.sa = v.chunkBegin(ch.index);
-  pc.sb = v.chunkEnd(ch.index);
+  pc.sa = v.chunkBegin(index);
+  pc.sb = v.chunkEnd(index);
   const Vec3 q0 = e_ - v.s0;
   pc.alpha[0] = dot(v.c0, q0);
   pc.beta[0] = dot(v.c0, v_);
@@ -414,84 +441,93 @@ void PixelIntegrator::addChunk(uint32_t chunk, double len) {
   pc.beta[2] = dot(v.c2, v_);
   pc.alpha[3] = -dot(v.c2, v.t0);
   pc.beta[3] = 0.0;
+  return pc;
+}
 
-  // Crossings of the chunk's boundary within (0, len).
-  double cuts[24];
-  int nc = 0;
-  auto addCut = [&](double l) {
-    if (l > 0.0 && l < len && nc < 24) cuts[nc++] = l;
-  };
+// The ray's crossings of the chunk's boundary: its two caps and its three side patches.
+void PixelIntegrator::boundaryCrossings(const Piece& pc, Cuts& cuts) const {
+  const Volume& v = *pc.volume;
   for (double s : {pc.sa, pc.sb}) {
-    addCut(rayTriangle(e_, v_, v.s0 + s * v.t0, v.e1 + s * v.d1, v.e2 + s * v.d2));
+    cuts.add(rayTriangle(e_, v_, v.s0 + s * v.t0, v.e1 + s * v.d1, v.e2 + s * v.d2));
   }
   const Vec3 S[3] = {v.s0, v.s0 + v.e1, v.s0 + v.e2};
   const Vec3 T[3] = {v.t0, v.t0 + v.d1, v.t0 + v.d2};
   static constexpr int kEdges[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-  for (const auto& ed : kEdges) {
-    const Vec3 A = S[ed[0]] - e_, B = T[ed[0]], C = S[ed[1]] - S[ed[0]], D = T[ed[1]] - T[ed[0]];
-    const double a1 = dot(A, b1_), a2 = dot(A, b2_), bb1 = dot(B, b1_), bb2 = dot(B, b2_);
-    const double c1 = dot(C, b1_), c2 = dot(C, b2_), d1 = dot(D, b1_), d2 = dot(D, b2_);
-    // (a2 + b2 s)(c1 + d1 s) - (c2 + d2 s)(a1 + b1 s) = 0
-    double roots[2];
-    const int nr = quadraticRoots(a2 * c1 - c2 * a1, a2 * d1 + bb2 * c1 - c2 * bb1 - d2 * a1, bb2 * d1 - d2 * bb1, roots);
-    for (int k = 0; k < nr; ++k) {
-      const double s = roots[k];
-      if (!(s >= pc.sa && s <= pc.sb)) continue;
-      const double den1 = c1 + d1 * s, den2 = c2 + d2 * s;
-      double u;
-      if (std::abs(den1) >= std::abs(den2)) {
-        if (den1 == 0.0) continue;
-        u = -(a1 + bb1 * s) / den1;
-      } else {
-        u = -(a2 + bb2 * s) / den2;
-      }
-      if (!(u >= 0.0 && u <= 1.0)) continue;
-      const Vec3 x = S[ed[0]] + s * T[ed[0]] + u * (C + s * D);
-      addCut(dot(x - e_, v_));
+  for (const auto& ed : kEdges) sidePatchCrossings(pc, S[ed[0]], T[ed[0]], S[ed[1]], T[ed[1]], cuts);
+}
+
+// The ray's crossings of the ruled patch X(u, s) = (1-u) P_i(s) + u P_j(s), P_k(s) = S_k + s T_k,
+// for s in the chunk and u in [0, 1]: in the ray frame (b1, b2) the patch point meets the ray where
+// both frame coordinates vanish, a quadratic in s.
+void PixelIntegrator::sidePatchCrossings(const Piece& pc, const Vec3& Si, const Vec3& Ti, const Vec3& Sj, const Vec3& Tj,
+                                         Cuts& cuts) const {
+  const Vec3 A = Si - e_, B = Ti, C = Sj - Si, D = Tj - Ti;
+  const double a1 = dot(A, b1_), a2 = dot(A, b2_), bb1 = dot(B, b1_), bb2 = dot(B, b2_);
+  const double c1 = dot(C, b1_), c2 = dot(C, b2_), d1 = dot(D, b1_), d2 = dot(D, b2_);
+  // (a2 + b2 s)(c1 + d1 s) - (c2 + d2 s)(a1 + b1 s) = 0
+  double roots[2];
+  const int nr = quadraticRoots(a2 * c1 - c2 * a1, a2 * d1 + bb2 * c1 - c2 * bb1 - d2 * a1, bb2 * d1 - d2 * bb1, roots);
+  for (int k = 0; k < nr; ++k) {
+    const double s = roots[k];
+    if (!(s >= pc.sa && s <= pc.sb)) continue;
+    const double den1 = c1 + d1 * s, den2 = c2 + d2 * s;
+    double u;
+    if (std::abs(den1) >= std::abs(den2)) {
+      if (den1 == 0.0) continue;
+      u = -(a1 + bb1 * s) / den1;
+    } else {
+      u = -(a2 + bb2 * s) / den2;
     }
+    if (!(u >= 0.0 && u <= 1.0)) continue;
+    const Vec3 x = Si + s * Ti + u * (C + s * D);
+    cuts.add(dot(x - e_, v_));
   }
-  const bool focal = ch.index >= v.firstFocalChunk && ch.index <= v.lastFocalChunk;
-  if (focal) {
-    // Fold crossings: where two preimages are born or die, g(s; l) has a double root in s, so the
-    // cubic's discriminant vanishes. With a = alpha_3 and b, c, d affine in l, the discriminant
-    // 18abcd - 4b^3 d + b^2 c^2 - 4ac^3 - 27a^2 d^2 is a quartic in l. Its roots are cuts (a root
-    // whose double root lies outside the chunk or the simplex is a harmless extra cut), so that
-    // on every piece the number of preimages is constant and the fold's peak sits at a piece end.
-    using Lin = std::array<double, 2>;
-    using Poly = std::array<double, 5>;
-    const double a = pc.alpha[3];
-    const Lin b{pc.alpha[2], pc.beta[2]}, c{pc.alpha[1], pc.beta[1]}, d{pc.alpha[0], pc.beta[0]};
-    auto mul = [](const Poly& p, const Lin& q) {
-      Poly r{};
-      for (int k = 0; k < 4; ++k) {
-        r[k] += p[k] * q[0];
-        r[k + 1] += p[k] * q[1];
-      }
-      return r;
-    };
-    const Poly one{1, 0, 0, 0, 0};
-    const Poly bb = mul(mul(one, b), b), cc = mul(mul(one, c), c);
-    const Poly t1 = mul(mul(mul(one, b), c), d);       // b c d
-    const Poly t2 = mul(mul(bb, b), d);                 // b^3 d
-    const Poly t3 = mul(mul(bb, c), c);                 // b^2 c^2
-    const Poly t4 = mul(cc, c);                         // c^3
-    const Poly t5 = mul(mul(one, d), d);                // d^2
-    double disc[5];
-    for (int k = 0; k < 5; ++k) disc[k] = 18.0 * a * t1[k] - 4.0 * t2[k] + t3[k] - 4.0 * a * t4[k] - 27.0 * a * a * t5[k];
-    double roots[4];
-    const int nr = polynomialRootsIn(disc, 4, 0.0, len, roots);
-    for (int k = 0; k < nr; ++k) addCut(roots[k]);
-  }
-  std::sort(cuts, cuts + nc);
+}
+
+// Fold crossings: where two preimages are born or die, g(s; l) has a double root in s, so the
+// cubic's discriminant vanishes. With a = alpha_3 and b, c, d affine in l, the discriminant
+// 18abcd - 4b^3 d + b^2 c^2 - 4ac^3 - 27a^2 d^2 is a quartic in l. Its roots are cuts (a root
+// whose double root lies outside the chunk or the simplex is a harmless extra cut), so that
+// on every piece the number of preimages is constant and the fold's peak sits at a piece end.
+void foldCrossings(const Piece& pc, Cuts& cuts) {
+  using Lin = std::array<double, 2>;
+  using Poly = std::array<double, 5>;
+  const double a = pc.alpha[3];
+  const Lin b{pc.alpha[2], pc.beta[2]}, c{pc.alpha[1], pc.beta[1]}, d{pc.alpha[0], pc.beta[0]};
+  auto mul = [](const Poly& p, const Lin& q) {
+    Poly r{};
+    for (int k = 0; k < 4; ++k) {
+      r[k] += p[k] * q[0];
+      r[k + 1] += p[k] * q[1];
+    }
+    return r;
+  };
+  const Poly one{1, 0, 0, 0, 0};
+  const Poly bb = mul(mul(one, b), b), cc = mul(mul(one, c), c);
+  const Poly t1 = mul(mul(mul(one, b), c), d);       // b c d
+  const Poly t2 = mul(mul(bb, b), d);                 // b^3 d
+  const Poly t3 = mul(mul(bb, c), c);                 // b^2 c^2
+  const Poly t4 = mul(cc, c);                         // c^3
+  const Poly t5 = mul(mul(one, d), d);                // d^2
+  double disc[5];
+  for (int k = 0; k < 5; ++k) disc[k] = 18.0 * a * t1[k] - 4.0 * t2[k] + t3[k] - 4.0 * a * t4[k] - 27.0 * a * a * t5[k];
+  double roots[4];
+  const int nr = polynomialRootsIn(disc, 4, 0.0, cuts.len, roots);
+  for (int k = 0; k < nr; ++k) cuts.add(roots[k]);
+}
+
+// Cuts the ray at `cuts` and queues the initial panels of the pieces inside the chunk.
+void PixelIntegrator::addPieces(const Piece& pc, bool focal, Cuts& cuts) {
+  std::sort(cuts.l, cuts.l + cuts.n);
   double sd[3], w1[3], w2[3];
   auto inside = [&](double l) { return preimages(pc, l, sd, w1, w2) > 0; };
   const uint32_t pieceIndex = uint32_t(pieces_.size());
   bool used = false;
   double lo = 0.0;
-  for (int k = 0; k <= nc; ++k) {
-    const double hi = k < nc ? cuts[k] : len;
+  for (int k = 0; k <= cuts.n; ++k) {
+    const double hi = k < cuts.n ? cuts.l[k] : cuts.len;
     if (hi > lo) {
-      const bool interior = focal && k > 0 && k < nc;
+      const bool interior = focal && k > 0 && k < cuts.n;
       if (interior || inside(0.5 * (lo + hi))) {
         if (!used) {
           pieces_.push_back(pc);
@@ -515,12 +551,20 @@ void PixelIntegrator::addChunk(uint32_t chunk, double len) {
   }
 }
 
-RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
-  RadianceTerms out;
-  e_ = m_.eye;
-  v_ = viewDirection(i, j);
-  const RayEnd end = traceSurface(m_, e_, v_);
-  if (!end.underWater) return out;
+void PixelIntegrator::addChunk(uint32_t chunk, double len) {
+  const Model::Chunk& ch = m_.chunks[chunk];
+  const Volume& v = m_.volumes[ch.volume];
+  const Piece pc = chunkPiece(v, ch.index);
+  Cuts cuts(len);
+  boundaryCrossings(pc, cuts);
+  const bool focal = ch.index >= v.firstFocalChunk && ch.index <= v.lastFocalChunk;
+  if (focal) foldCrossings(pc, cuts);
+  addPieces(pc, focal, cuts);
+}
+
+// The terms that need no quadrature: the ambient in-scatter along the ray and the surface seen at
+// its end (both with the analytic surface).
+void PixelIntegrator::addAmbientAndSurface(const RayEnd& end, RadianceTerms& out) const {
   const double len = end.length;
   out.rayLength = len;
   const Optics& o = m_.optics;
@@ -531,19 +575,15 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
     const Rgb iq = surfaceRadiance(m_, v_, m_.surface->normal(q[0], q[1]));
     for (int k = 0; k < 3; ++k) out.surface[k] = iq[k] * std::exp(-o.c[k] * len);
   }
-  // The shafts live in the illumination volumes, which begin at the surface *mesh* (the triangle
-  // S_k at s = 0), exactly as on the GPU: their integral is cut only by max_distance, and where
-  // the analytic surface dips below the mesh the light between the two still counts
-  // (docs/conventions.md). The ambient and surface terms above use the analytic surface.
-  const double shaftLen = sc.render.maxDistance;
-  if (!(len > 0.0) || m_.bvh.empty()) return out;
+}
 
+// The initial panels of every chunk whose box the ray meets within shaftLen.
+void PixelIntegrator::collectPanels(double shaftLen) {
   // Ray frame for the side patches.
   const Vec3 axis = std::abs(v_[0]) < 0.6 ? Vec3{1, 0, 0} : (std::abs(v_[1]) < 0.6 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
   b1_ = normalize(cross(v_, axis));
   b2_ = cross(v_, b1_);
 
-  // Candidates.
   candidates_.clear();
   const Vec3 so = shearPoint(m_.shear, e_), sd = shearPoint(m_.shear, v_);
   double origin[3], inv[3];
@@ -556,9 +596,11 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
   pieces_.clear();
   panels_.clear();
   for (uint32_t c : candidates_) addChunk(c, shaftLen);
-  if (panels_.empty()) return out;
+}
 
-  // First pass: one G7-K15 per panel, unweighted.
+// First pass: one G7-K15 per panel, unweighted; then the channel weights (1 / the channel's total)
+// and the heap of the panels by weighted error. Returns the sum of the weighted errors.
+double PixelIntegrator::firstPass() {
   weight_[0] = weight_[1] = weight_[2] = 0.0;
   double total[3] = {0, 0, 0};
   for (Panel& p : panels_) {
@@ -575,13 +617,14 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
     errSum += p.priority;
     if (p.priority > 0.0) heap_.push_back(k);
   }
-  auto less = [this](uint32_t x, uint32_t y) {
-    const double px = panels_[x].priority, py = panels_[y].priority;
-    return px < py || (px == py && x > y);
-  };
-  std::make_heap(heap_.begin(), heap_.end(), less);
+  std::make_heap(heap_.begin(), heap_.end(), heapOrder());
+  return errSum;
+}
 
-  // Global adaptive refinement.
+// Global adaptive refinement: bisects the panel of largest weighted error until the sum of the
+// weighted errors is below relTol or the pixel's evaluation budget is spent.
+void PixelIntegrator::refine(double errSum, double relTol) {
+  const auto less = heapOrder();
   const uint64_t budgetEnd = evaluations + kMaxEvaluationsPerPixel;
   while (!heap_.empty() && evaluations < budgetEnd) {
     if (errSum <= relTol) {
@@ -611,9 +654,12 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
       std::push_heap(heap_.begin(), heap_.end(), less);
     }
   }
+}
 
-  double err[3] = {0, 0, 0};
-  total[0] = total[1] = total[2] = 0.0;
+// The shaft term and its estimated relative error from the panels' values and errors.
+void PixelIntegrator::addShafts(RadianceTerms& out) const {
+  const Optics& o = m_.optics;
+  double total[3] = {0, 0, 0}, err[3] = {0, 0, 0};
   for (const Panel& p : panels_) {
     for (int ch = 0; ch < 3; ++ch) {
       total[ch] += p.val[ch];
@@ -625,6 +671,25 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
     out.shafts[ch] = scale * total[ch];
     if (total[ch] > 0.0 && scale > 0.0) out.errorEstimate = std::max(out.errorEstimate, err[ch] / total[ch]);
   }
+}
+
+RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
+  RadianceTerms out;
+  e_ = m_.eye;
+  v_ = viewDirection(i, j);
+  const RayEnd end = traceSurface(m_, e_, v_);
+  if (!end.underWater) return out;
+  addAmbientAndSurface(end, out);
+  // The shafts live in the illumination volumes, which begin at the surface *mesh* (the triangle
+  // S_k at s = 0), exactly as on the GPU: their integral is cut only by max_distance, and where
+  // the analytic surface dips below the mesh the light between the two still counts
+  // (docs/conventions.md). The ambient and surface terms above use the analytic surface.
+  const double shaftLen = m_.scene.render.maxDistance;
+  if (!(end.length > 0.0) || m_.bvh.empty()) return out;
+  collectPanels(shaftLen);
+  if (panels_.empty()) return out;
+  refine(firstPass(), relTol);
+  addShafts(out);
   return out;
 }
 
