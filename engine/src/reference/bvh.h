@@ -2,7 +2,6 @@
 // centroid axis, up to 4 primitives per leaf). Deterministic: the tree depends only on the boxes.
 #pragma once
 
-#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -17,7 +16,6 @@ class Bvh {
   // `boxes[i]` bounds primitive i. The tree keeps a permutation of the primitive indices.
   void build(std::vector<BvhBox> boxes);
   bool empty() const { return nodes_.empty(); }
-  size_t primitiveCount() const { return order_.size(); }
 
   // Appends to `out` every primitive whose box meets the segment o + l d, l in [0, lMax]
   // (`invD` = 1/d per component, infinities allowed), in a fixed order.

@@ -181,7 +181,6 @@ std::vector<Volume> buildVolumes(const Scene& scene, const SurfaceModel& surface
     const SurfaceVertex& c = vertices[idx[2]];
     if (!(std::max({a.flux, b.flux, c.flux}) > 0.0)) continue;  // unlit: contributes nothing
     Volume v;
-    v.id = id;
     if (!setVolumeGeometry(a, b, c, alpha, v)) continue;
     const double reach = std::max({length(a.position - eye), length(b.position - eye), length(c.position - eye)}) +
                          scene.render.maxDistance;

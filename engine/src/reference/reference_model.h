@@ -14,10 +14,9 @@
 
 namespace lightshafts::reference {
 
-// Model constants, redefined from shaders/shared/interface.h (a GLSL/C++ header that needs glm):
-// the cap of the caustic regulariser's eps, and ln(1e6), the optical depth where light paths end.
+// The cap of the caustic regulariser's eps, redefined from shaders/shared/interface.h (a GLSL/C++
+// header that needs glm).
 constexpr double kFocusEpsMax = 1.0 / 64.0;
-constexpr double kAttenuationCutoff = 13.815510557964274;  // ln(1e6): the default render.tolerance
 // Truncation (docs/conventions.md): the beam from S along t is kept to s_eye + ln(1/tolerance) / c_min,
 // where s_eye is its distance down to the eye's depth (0 when the eye is not below S). The
 // descent is floored at kMinBeamDescent (refraction keeps |t_z| >= 0.66 on flat water).
@@ -48,13 +47,9 @@ struct Volume {
   double invC0;       // 1 / |C0|
   double epsScale;    // pi alpha_w^2 / A0: eps(s) = min(epsScale s^2, kFocusEpsMax)
   double sMax;        // truncation (conventions.md)
-  uint32_t id;        // volume id of the grid (conventions.md)
   uint32_t chunks;    // the volume is cut into this many equal pieces along s
   uint32_t firstFocalChunk, lastFocalChunk;  // chunks where D may vanish (inclusive; first > last: none)
 
-  Vec3 point(double w1, double w2, double s) const {
-    return s0 + w1 * (e1 + s * d1) + w2 * (e2 + s * d2) + s * t0;
-  }
   Vec3 direction(double w1, double w2) const { return t0 + w1 * d1 + w2 * d2; }
   Vec3 crossSection(double s) const { return c0 + s * (c1 + s * c2); }
   double flux(double w1, double w2) const { return f0 * (1.0 - w1 - w2) + f1 * w1 + f2 * w2; }
@@ -65,7 +60,7 @@ struct Volume {
 
 // The geometry and flux of the volume swept by a surface triangle (a, b, c) along its refraction
 // vectors, alpha = the sun's angular radius in water. False when the triangle is degenerate (no area).
-// sMax, id and the chunking are left to the caller.
+// sMax and the chunking are left to the caller.
 bool setVolumeGeometry(const SurfaceVertex& a, const SurfaceVertex& b, const SurfaceVertex& c, double alpha, Volume& v);
 
 // The light field at the point x(w, s) of a volume, per unit E_sun and without attenuation:
