@@ -85,6 +85,46 @@ double solveMonotone(double a0, double a1, double a2, double a3, double lo, doub
   return x;
 }
 
+// Where D can vanish: h_k(s) = C(s) . t_k (quadratic) for the three vertex directions; D(w, s)
+// is a convex combination of them, so D > 0 wherever the three share a strict sign. Sets the chunks
+// that contain any s in [0, s_max] where they do not.
+void setFocalChunks(const SurfaceVertex& a, const SurfaceVertex& b, const SurfaceVertex& c, Volume& v) {
+  const Vec3 ts[3] = {a.refracted, b.refracted, c.refracted};
+  double focalLo = std::numeric_limits<double>::infinity(), focalHi = -focalLo;
+  auto mixed = [&](double s) {
+    const Vec3 cs = v.crossSection(s);
+    int pos = 0, neg = 0;
+    for (const Vec3& t : ts) {
+      const double h = dot(cs, t);
+      pos += h > 0.0;
+      neg += h < 0.0;
+    }
+    return pos != 3 && neg != 3;
+  };
+  if (mixed(0.0)) focalLo = focalHi = 0.0;
+  if (mixed(v.sMax)) {
+    focalLo = std::min(focalLo, v.sMax);
+    focalHi = v.sMax;
+  }
+  for (const Vec3& t : ts) {
+    double r[2];
+    const int nr = quadraticRoots(dot(v.c0, t), dot(v.c1, t), dot(v.c2, t), r);
+    for (int k = 0; k < nr; ++k) {
+      if (r[k] >= 0.0 && r[k] <= v.sMax) {
+        focalLo = std::min(focalLo, r[k]);
+        focalHi = std::max(focalHi, r[k]);
+      }
+    }
+  }
+  if (focalLo <= focalHi) {
+    v.firstFocalChunk = std::min(v.chunks - 1, uint32_t(std::floor(focalLo / v.sMax * v.chunks)));
+    v.lastFocalChunk = std::min(v.chunks - 1, uint32_t(std::floor(focalHi / v.sMax * v.chunks)));
+  } else {
+    v.firstFocalChunk = 1;
+    v.lastFocalChunk = 0;
+  }
+}
+
 }  // namespace
 
 int cubicRootsIn(double a0, double a1, double a2, double a3, double lo, double hi, double roots[3]) {
@@ -199,42 +239,7 @@ std::vector<Volume> buildVolumes(const Scene& scene, const SurfaceModel& surface
     const double want = std::ceil(v.sMax * slope / width);
     v.chunks = uint32_t(std::clamp(want, 1.0, double(std::max(1u, maxChunks))));
 
-    // Where D can vanish: h_k(s) = C(s) . t_k (quadratic) for the three vertex directions; D(w, s)
-    // is a convex combination of them, so D > 0 wherever the three share a strict sign.
-    const Vec3 ts[3] = {a.refracted, b.refracted, c.refracted};
-    double focalLo = std::numeric_limits<double>::infinity(), focalHi = -focalLo;
-    auto mixed = [&](double s) {
-      const Vec3 cs = v.crossSection(s);
-      int pos = 0, neg = 0;
-      for (const Vec3& t : ts) {
-        const double h = dot(cs, t);
-        pos += h > 0.0;
-        neg += h < 0.0;
-      }
-      return pos != 3 && neg != 3;
-    };
-    if (mixed(0.0)) focalLo = focalHi = 0.0;
-    if (mixed(v.sMax)) {
-      focalLo = std::min(focalLo, v.sMax);
-      focalHi = v.sMax;
-    }
-    for (const Vec3& t : ts) {
-      double r[2];
-      const int nr = quadraticRoots(dot(v.c0, t), dot(v.c1, t), dot(v.c2, t), r);
-      for (int k = 0; k < nr; ++k) {
-        if (r[k] >= 0.0 && r[k] <= v.sMax) {
-          focalLo = std::min(focalLo, r[k]);
-          focalHi = std::max(focalHi, r[k]);
-        }
-      }
-    }
-    if (focalLo <= focalHi) {
-      v.firstFocalChunk = std::min(v.chunks - 1, uint32_t(std::floor(focalLo / v.sMax * v.chunks)));
-      v.lastFocalChunk = std::min(v.chunks - 1, uint32_t(std::floor(focalHi / v.sMax * v.chunks)));
-    } else {
-      v.firstFocalChunk = 1;
-      v.lastFocalChunk = 0;
-    }
+    setFocalChunks(a, b, c, v);
     volumes.push_back(v);
   }
   return volumes;
