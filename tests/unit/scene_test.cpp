@@ -141,7 +141,7 @@ std::string validationErrorOf(const Scene& s) {
   return "";
 }
 
-#define EXPECT_PREFIX(message, prefix) EXPECT_PRED2(startsWith, message, prefix)
+#define LIGHTSHAFTS_EXPECT_PREFIX(message, prefix) EXPECT_PRED2(startsWith, message, prefix)
 
 TEST(SceneJson, EmptyObjectKeepsTheStructDefaults) {
   const Scene def{};
@@ -314,7 +314,7 @@ TEST(SceneJson, EveryBadFileFailsNamingItsKey) {
       message = e.what();
     }
     expectWellFormedMessage(message);
-    EXPECT_PREFIX(message, it->second.prefix);
+    LIGHTSHAFTS_EXPECT_PREFIX(message, it->second.prefix);
     EXPECT_NE(message.find(it->second.contains), std::string::npos) << message;
     // parseScene on the same text says the same thing.
     EXPECT_EQ(errorOf(readText(f)), message);
@@ -330,7 +330,7 @@ TEST(SceneJson, BriefExampleMessagesVerbatim) {
   EXPECT_EQ(errorOf(R"({"sun": {"zenith_deg": 95}})"), "sun.zenith_deg: must be in [0, 90] degrees, got 95");
   EXPECT_EQ(errorOf(R"({"water": {"phase": {"model": "rayleigh"}}})"),
             R"(water.phase.model: unknown model "rayleigh" (expected "isotropic" or "henyey_greenstein"))");
-  EXPECT_PREFIX(errorOf(R"({"camera": {"fov": 60}})"), "camera.fov: unknown key");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"camera": {"fov": 60}})"), "camera.fov: unknown key");
 }
 
 // An unknown name lists every name (the lists come from the enumerations' mappings), a name that
@@ -376,25 +376,25 @@ TEST(SceneJson, EnumerationNamesAreExactAndListedInFull) {
 
 TEST(SceneJson, NonFiniteNumbersAreRejected) {
   // NaN/Infinity are not JSON: as strings they are the wrong type, as literals a syntax error.
-  EXPECT_PREFIX(errorOf(R"({"water": {"ior": "NaN"}})"), "water.ior: expected a number");
-  EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": "Infinity"}})"), "sun.zenith_deg: expected a number");
-  EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": NaN}})"), "scene: invalid JSON");
-  EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": Infinity}})"), "scene: invalid JSON");
-  EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": -Infinity}})"), "scene: invalid JSON");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"water": {"ior": "NaN"}})"), "water.ior: expected a number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": "Infinity"}})"), "sun.zenith_deg: expected a number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": NaN}})"), "scene: invalid JSON");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": Infinity}})"), "scene: invalid JSON");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": -Infinity}})"), "scene: invalid JSON");
   // Literals that overflow a double, wherever they are.
-  EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": 1e400}})"), "sun.zenith_deg: expected a finite number, got 1e400");
-  EXPECT_PREFIX(errorOf(R"({"sun": {"azimuth_deg": -1e400}})"), "sun.azimuth_deg: expected a finite number");
-  EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": 1e400}})"), "sky.radiance: expected a finite number");
-  EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": [1, 2, 1E+999]}})"), "sky.radiance[2]: expected a finite number");
-  EXPECT_PREFIX(errorOf(R"({"camera": {"width": 1e400}})"), "camera.width: expected a finite number");
-  EXPECT_PREFIX(errorOf(R"({"surface": {"waves": [{"amplitude": 1e400, "wavelength": 1}]}})"),
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"zenith_deg": 1e400}})"), "sun.zenith_deg: expected a finite number, got 1e400");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"azimuth_deg": -1e400}})"), "sun.azimuth_deg: expected a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": 1e400}})"), "sky.radiance: expected a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": [1, 2, 1E+999]}})"), "sky.radiance[2]: expected a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"camera": {"width": 1e400}})"), "camera.width: expected a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"surface": {"waves": [{"amplitude": 1e400, "wavelength": 1}]}})"),
                 "surface.waves[0].amplitude: expected a finite number");
-  EXPECT_PREFIX(errorOf(R"({"camra": 1e400})"), "camra: expected a finite number");
-  EXPECT_PREFIX(errorOf("1e400"), "scene: expected a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"camra": 1e400})"), "camra: expected a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("1e400"), "scene: expected a finite number");
   // Underflow is harmless: it reads as 0.
   EXPECT_EQ(parseScene(R"({"sun": {"azimuth_deg": 1e-400}})").sun.azimuthDeg, 0.0);
   // Large but finite values reach the range checks.
-  EXPECT_PREFIX(errorOf(R"({"sun": {"irradiance": 1e308, "zenith_deg": 1e308}})"), "sun.zenith_deg: must be in [0, 90]");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sun": {"irradiance": 1e308, "zenith_deg": 1e308}})"), "sun.zenith_deg: must be in [0, 90]");
   EXPECT_NO_THROW(parseScene(R"({"sun": {"irradiance": 1e308}})"));
 
   // Scenes built in code go through the same checks.
@@ -404,19 +404,19 @@ TEST(SceneJson, NonFiniteNumbersAreRejected) {
   EXPECT_EQ(validationErrorOf(s), "sun.azimuth_deg: must be a finite number, got nan");
   s = Scene{};
   s.water.ior = nan;
-  EXPECT_PREFIX(validationErrorOf(s), "water.ior: must be in [1, 3], got nan");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "water.ior: must be in [1, 3], got nan");
   s = Scene{};
   s.sky.radiance[1] = inf;
-  EXPECT_PREFIX(validationErrorOf(s), "sky.radiance: must be >= 0");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "sky.radiance: must be >= 0");
   s = Scene{};
   s.camera.up[2] = inf;
-  EXPECT_PREFIX(validationErrorOf(s), "camera.up: must be a finite number");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "camera.up: must be a finite number");
   s = Scene{};
   s.surface.waves = {{0.1, nan, 0, 0}};
-  EXPECT_PREFIX(validationErrorOf(s), "surface.waves[0].wavelength: must be > 0 m, got nan");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "surface.waves[0].wavelength: must be > 0 m, got nan");
   s = Scene{};
   s.surface.time = -inf;
-  EXPECT_PREFIX(validationErrorOf(s), "surface.time: must be >= 0 s");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "surface.time: must be >= 0 s");
 }
 
 // Every key of the format, taken from the canonical document of the default scene (so a key added
@@ -481,7 +481,7 @@ TEST(SceneJson, EveryKeyIsValidatedNamingIt) {
       }
       ++refused;
       expectWellFormedMessage(message);
-      EXPECT_PREFIX(message, leaf.path);
+      LIGHTSHAFTS_EXPECT_PREFIX(message, leaf.path);
       if (message.find("must be") != std::string::npos) {
         if (const auto u = units.find(key); u != units.end()) {
           EXPECT_NE(message.find(u->second), std::string::npos) << "no unit in: " << message;
@@ -499,13 +499,13 @@ TEST(SceneJson, RgbIsANumberOrThreeNumbers) {
   EXPECT_EQ(parseScene(R"({"sky": {"radiance": [1, 2.5, 3]}})").sky.radiance, (Rgb{1, 2.5, 3}));
   EXPECT_EQ(parseScene(R"({"water": {"absorption": 0.1, "scattering": [0, 0.2, 0]}})").water.absorption, (Rgb{0.1, 0.1, 0.1}));
   for (const char* bad : {"[]", "[1]", "[1, 2]", "[1, 2, 3, 4]", "\"red\"", "true", "null", "{}", "{\"r\": 1}"}) {
-    EXPECT_PREFIX(errorOf(std::string(R"({"sky": {"radiance": )") + bad + "}}"),
+    LIGHTSHAFTS_EXPECT_PREFIX(errorOf(std::string(R"({"sky": {"radiance": )") + bad + "}}"),
                   "sky.radiance: expected a number or an array of 3 numbers");
   }
-  EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": [1, [2], 3]}})"), "sky.radiance[1]: expected a number, got an array");
-  EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": [1, 2, null]}})"), "sky.radiance[2]: expected a number, got null");
-  EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": -1}})"), "sky.radiance: must be >= 0");
-  EXPECT_PREFIX(errorOf(R"({"water": {"scattering": [0.1, -0.01, 0.1]}})"), "water.scattering: must be >= 0 1/m");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": [1, [2], 3]}})"), "sky.radiance[1]: expected a number, got an array");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": [1, 2, null]}})"), "sky.radiance[2]: expected a number, got null");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sky": {"radiance": -1}})"), "sky.radiance: must be >= 0");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"water": {"scattering": [0.1, -0.01, 0.1]}})"), "water.scattering: must be >= 0 1/m");
 }
 
 TEST(SceneJson, UnknownKeysAtEveryLevel) {
@@ -524,19 +524,19 @@ TEST(SceneJson, UnknownKeysAtEveryLevel) {
       {R"({"camera": {"": 60}})", R"(camera[""]: unknown key)"},
       {R"({"camera": {"a\nb": 60}})", R"(camera["a\nb"]: unknown key)"},
   };
-  for (const auto& [text, prefix] : cases) EXPECT_PREFIX(errorOf(text), prefix);
+  for (const auto& [text, prefix] : cases) LIGHTSHAFTS_EXPECT_PREFIX(errorOf(text), prefix);
 }
 
 TEST(SceneJson, IntegersMustBeWholeAndPositive) {
   for (const char* v : {"-3", "0", "3.5", "\"3\"", "true", "null", "[3]", "-0.5", "1e-3"}) {
-    EXPECT_PREFIX(errorOf(std::string(R"({"camera": {"width": )") + v + "}}"), "camera.width: expected a positive integer, got ");
+    LIGHTSHAFTS_EXPECT_PREFIX(errorOf(std::string(R"({"camera": {"width": )") + v + "}}"), "camera.width: expected a positive integer, got ");
   }
-  EXPECT_PREFIX(errorOf(R"({"surface": {"resolution": 1}})"), "surface.resolution: expected an integer >= 2, got 1");
-  EXPECT_PREFIX(errorOf(R"({"render": {"segments": 0}})"), "render.segments: expected a positive integer, got 0");
-  EXPECT_PREFIX(errorOf(R"({"render": {"segments": 65}})"), "render.segments: must be an integer in [1, 64], got 65");
-  EXPECT_PREFIX(errorOf(R"({"render": {"slabs": 257}})"), "render.slabs: must be an integer in [1, 256], got 257");
-  EXPECT_PREFIX(errorOf(R"({"render": {"slabs": -9223372036854775808}})"), "render.slabs: expected a positive integer");
-  EXPECT_PREFIX(errorOf(R"({"render": {"slabs": 18446744073709551615}})"), "render.slabs: must be an integer in [1, 256]");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"surface": {"resolution": 1}})"), "surface.resolution: expected an integer >= 2, got 1");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"render": {"segments": 0}})"), "render.segments: expected a positive integer, got 0");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"render": {"segments": 65}})"), "render.segments: must be an integer in [1, 64], got 65");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"render": {"slabs": 257}})"), "render.slabs: must be an integer in [1, 256], got 257");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"render": {"slabs": -9223372036854775808}})"), "render.slabs: expected a positive integer");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"render": {"slabs": 18446744073709551615}})"), "render.slabs: must be an integer in [1, 256]");
   // A number without a fractional part is an integer however it is written.
   EXPECT_EQ(parseScene(R"({"camera": {"width": 320.0, "height": 2.4e2}})").camera.width, 320u);
   EXPECT_EQ(parseScene(R"({"camera": {"width": 320.0, "height": 2.4e2}})").camera.height, 240u);
@@ -545,10 +545,10 @@ TEST(SceneJson, IntegersMustBeWholeAndPositive) {
 
 TEST(SceneJson, HugeSizesAreRefusedMentioningMemory) {
   const std::string res = errorOf(R"({"surface": {"resolution": 1000000}})");
-  EXPECT_PREFIX(res, "surface.resolution: 1000000 vertices per side would need ");
+  LIGHTSHAFTS_EXPECT_PREFIX(res, "surface.resolution: 1000000 vertices per side would need ");
   EXPECT_NE(res.find("TiB of GPU memory; the limit is 4096"), std::string::npos) << res;
   const std::string width = errorOf(R"({"camera": {"width": 1000000}})");
-  EXPECT_PREFIX(width, "camera.width: 1000000 x 480 pixels would need ");
+  LIGHTSHAFTS_EXPECT_PREFIX(width, "camera.width: 1000000 x 480 pixels would need ");
   EXPECT_NE(width.find("of memory; the limit is 16384 per side and 67108864 pixels"), std::string::npos) << width;
   // Far beyond 32 and 64 bits, in every notation (the value is quoted back as parsed).
   const std::vector<std::pair<std::string, std::string>> huge = {
@@ -556,16 +556,16 @@ TEST(SceneJson, HugeSizesAreRefusedMentioningMemory) {
       {"99999999999999999999999", "1e+23"}, {"1e30", "1e+30"}, {"1.0e300", "1e+300"}};
   for (const auto& [text, shown] : huge) {
     const std::string m = errorOf(R"({"surface": {"resolution": )" + text + "}}");
-    EXPECT_PREFIX(m, "surface.resolution: " + shown + " vertices per side would need ");
+    LIGHTSHAFTS_EXPECT_PREFIX(m, "surface.resolution: " + shown + " vertices per side would need ");
     EXPECT_NE(m.find("GPU memory"), std::string::npos) << m;
     if (text == "4097") continue;  // a fine image height
     const std::string h = errorOf(R"({"camera": {"height": )" + text + "}}");
-    EXPECT_PREFIX(h, "camera.height: 640 x " + shown + " pixels would need ");
+    LIGHTSHAFTS_EXPECT_PREFIX(h, "camera.height: 640 x " + shown + " pixels would need ");
     EXPECT_NE(h.find("memory"), std::string::npos) << h;
   }
-  EXPECT_PREFIX(errorOf(R"({"camera": {"width": 16385, "height": 1}})"), "camera.width: 16385 x 1 pixels");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"camera": {"width": 16385, "height": 1}})"), "camera.width: 16385 x 1 pixels");
   const std::string pixels = errorOf(R"({"camera": {"width": 16384, "height": 4097}})");
-  EXPECT_PREFIX(pixels, "camera: 16384 x 4097 pixels would need ");
+  LIGHTSHAFTS_EXPECT_PREFIX(pixels, "camera: 16384 x 4097 pixels would need ");
   EXPECT_NE(pixels.find("memory"), std::string::npos);
   // Exactly at the limits is fine.
   EXPECT_EQ(parseScene(R"({"surface": {"resolution": 4096}})").surface.resolution, 4096u);
@@ -574,10 +574,10 @@ TEST(SceneJson, HugeSizesAreRefusedMentioningMemory) {
 
   Scene s;
   s.surface.resolution = 5000;
-  EXPECT_PREFIX(validationErrorOf(s), "surface.resolution: 5000 vertices per side would need ");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "surface.resolution: 5000 vertices per side would need ");
   s = Scene{};
   s.camera.width = 20000;
-  EXPECT_PREFIX(validationErrorOf(s), "camera.width: 20000 x 480 pixels would need ");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "camera.width: 20000 x 480 pixels would need ");
   s = Scene{};
   s.surface.waves.assign(65, Wave{});
   EXPECT_EQ(validationErrorOf(s), "surface.waves: 65 waves given; the limit is 64");
@@ -614,7 +614,7 @@ TEST(SceneJson, RangesAndCrossChecks) {
       {R"({"render": {"quadrature": "gauss3"}})", "render.quadrature: unknown quadrature \"gauss3\""},
       {R"({"render": {"method": null}})", "render.method: expected a string, got null"},
   };
-  for (const auto& [text, prefix] : cases) EXPECT_PREFIX(errorOf(text), prefix);
+  for (const auto& [text, prefix] : cases) LIGHTSHAFTS_EXPECT_PREFIX(errorOf(text), prefix);
 
   // Accepted edges.
   EXPECT_NO_THROW(parseScene(R"({"camera": {"fov_y_deg": 179}, "sun": {"zenith_deg": 90, "angular_diameter_deg": 0}})"));
@@ -629,7 +629,7 @@ TEST(SceneJson, RangesAndCrossChecks) {
   EXPECT_THROW(sceneToJson(s), SceneError);
   s = Scene{};
   s.water.phase = static_cast<PhaseModel>(-1);
-  EXPECT_PREFIX(validationErrorOf(s), "water.phase.model: invalid value");
+  LIGHTSHAFTS_EXPECT_PREFIX(validationErrorOf(s), "water.phase.model: invalid value");
 }
 
 TEST(SceneJson, PhaseFunctionRules) {
@@ -639,9 +639,9 @@ TEST(SceneJson, PhaseFunctionRules) {
   EXPECT_EQ(hgDefault.water.phase, PhaseModel::HenyeyGreenstein);
   EXPECT_EQ(hgDefault.water.g, 0.9);
   EXPECT_EQ(parseScene(R"({"water": {"phase": {"model": "henyey_greenstein", "g": -0.3}}})").water.g, -0.3);
-  EXPECT_PREFIX(errorOf(R"({"water": {"phase": {"model": "isotropic", "g": 0}}})"), "water.phase.g: only allowed with");
-  EXPECT_PREFIX(errorOf(R"({"water": {"phase": {}}})"), "water.phase.model: missing");
-  EXPECT_PREFIX(errorOf(R"({"water": {"phase": {"model": "henyey_greenstein", "g": "0.5"}}})"), "water.phase.g: expected a number");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"water": {"phase": {"model": "isotropic", "g": 0}}})"), "water.phase.g: only allowed with");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"water": {"phase": {}}})"), "water.phase.model: missing");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"water": {"phase": {"model": "henyey_greenstein", "g": "0.5"}}})"), "water.phase.g: expected a number");
 }
 
 TEST(SceneJson, WavesDefaultsAndLimits) {
@@ -660,24 +660,24 @@ TEST(SceneJson, WavesDefaultsAndLimits) {
 
 TEST(SceneJson, MalformedDocuments) {
   // Line and column point at the offending character (1-based).
-  EXPECT_PREFIX(errorOf("{\n  \"camera\": {\n    \"width\": 640,\n  }\n}\n"), "scene: invalid JSON at line 4, column 3: ");
-  EXPECT_PREFIX(errorOf("{\"camera\": {\"width\": 640}} x"), "scene: invalid JSON at line 1, column 28: ");
-  EXPECT_PREFIX(errorOf("{\"camera\": "), "scene: invalid JSON at line 1, column ");
-  EXPECT_PREFIX(errorOf("{\"a\": \"\xff\"}"), "scene: invalid JSON at line 1, column 8: ");
-  EXPECT_PREFIX(errorOf("{\"a\": \"unterminated\n"), "scene: invalid JSON at line 1, column ");
-  EXPECT_PREFIX(errorOf("{\"camera\": {} /* comment */}"), "scene: invalid JSON");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("{\n  \"camera\": {\n    \"width\": 640,\n  }\n}\n"), "scene: invalid JSON at line 4, column 3: ");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("{\"camera\": {\"width\": 640}} x"), "scene: invalid JSON at line 1, column 28: ");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("{\"camera\": "), "scene: invalid JSON at line 1, column ");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("{\"a\": \"\xff\"}"), "scene: invalid JSON at line 1, column 8: ");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("{\"a\": \"unterminated\n"), "scene: invalid JSON at line 1, column ");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf("{\"camera\": {} /* comment */}"), "scene: invalid JSON");
   EXPECT_EQ(errorOf(std::string("{\"a\": 1}\0 x", 11)), "scene: invalid JSON at line 1, column 9: NUL byte");
   EXPECT_EQ(errorOf(std::string("{\n\"a\"\0: 1}", 11)), "scene: invalid JSON at line 2, column 4: NUL byte");
-  for (const char* text : {"", " ", "\n\t\r\n"}) EXPECT_PREFIX(errorOf(text), "scene: the document is empty");
-  for (const char* text : {"null", "[]", "3", "\"{}\"", "true"}) EXPECT_PREFIX(errorOf(text), "scene: expected a JSON object at the top level");
-  EXPECT_PREFIX(errorOf(R"({"camera": {"width": 640, "width": 640}})"), "camera.width: duplicate key");
-  EXPECT_PREFIX(errorOf(R"({"surface": {"waves": [{}, {"amplitude": 1, "amplitude": 1}]}})"), "surface.waves[1].amplitude: duplicate key");
-  EXPECT_PREFIX(errorOf(R"({"sky": {}, "sky": {}})"), "sky: duplicate key");
+  for (const char* text : {"", " ", "\n\t\r\n"}) LIGHTSHAFTS_EXPECT_PREFIX(errorOf(text), "scene: the document is empty");
+  for (const char* text : {"null", "[]", "3", "\"{}\"", "true"}) LIGHTSHAFTS_EXPECT_PREFIX(errorOf(text), "scene: expected a JSON object at the top level");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"camera": {"width": 640, "width": 640}})"), "camera.width: duplicate key");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"surface": {"waves": [{}, {"amplitude": 1, "amplitude": 1}]}})"), "surface.waves[1].amplitude: duplicate key");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(R"({"sky": {}, "sky": {}})"), "sky: duplicate key");
   // Hostile nesting neither crashes nor recurses deeply.
-  EXPECT_PREFIX(errorOf(std::string(200000, '[') + std::string(200000, ']')), "[0][0]");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(std::string(200000, '[') + std::string(200000, ']')), "[0][0]");
   std::string deepObject = "{\"camera\": ";
   for (int i = 0; i < 100000; ++i) deepObject += "{\"a\": ";
-  EXPECT_PREFIX(errorOf(deepObject), "camera.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a: nested deeper than 16 levels");
+  LIGHTSHAFTS_EXPECT_PREFIX(errorOf(deepObject), "camera.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a: nested deeper than 16 levels");
   // A long string is quoted back shortened.
   const std::string m = errorOf(R"({"render": {"method": ")" + std::string(5000, 'x') + "\"}}");
   EXPECT_LT(m.size(), 300u);
@@ -695,7 +695,7 @@ TEST(SceneJson, LoadSceneReportsUnreadableFiles) {
     loadScene(dataDir().string());  // a directory
     ADD_FAILURE() << "loaded a directory";
   } catch (const SceneError& e) {
-    EXPECT_PREFIX(std::string(e.what()), "scene: cannot read file \"" + dataDir().string() + "\": ");
+    LIGHTSHAFTS_EXPECT_PREFIX(std::string(e.what()), "scene: cannot read file \"" + dataDir().string() + "\": ");
   }
   const fs::path tmp = fs::temp_directory_path() / ("lightshafts_scene_test_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) + ".json");
   { std::ofstream(tmp) << ""; }
@@ -704,7 +704,7 @@ TEST(SceneJson, LoadSceneReportsUnreadableFiles) {
         try {
           loadScene(tmp.string());
         } catch (const SceneError& e) {
-          EXPECT_PREFIX(std::string(e.what()), "scene: the document is empty");
+          LIGHTSHAFTS_EXPECT_PREFIX(std::string(e.what()), "scene: the document is empty");
           throw;
         }
       },
