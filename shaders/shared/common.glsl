@@ -12,10 +12,21 @@ layout(std430, set = 0, binding = kBindingFrame) readonly buffer FrameBlock { Fr
 const float kPi = 3.14159265358979;
 
 // ---- surface ----------------------------------------------------------------------------------
+struct Wave {
+  float amplitude;  // A [m]
+  float k;          // wave number [rad/m]
+  float direction;  // [rad]
+  float phase;      // incl. omega t [rad]
+};
+Wave wave(uint i) {  // FrameUniforms::waves[i], its lanes named (one vec4 load)
+  vec4 w = frame.waves[i];
+  return Wave(w.x, w.y, w.z, w.w);
+}
+
 float waveHeight(vec2 p) {
   float h = 0.0;
   for (uint i = 0u; i < frame.waveCount; ++i) {
-    WaveGpu w = frame.waves[i];
+    Wave w = wave(i);
     h += w.amplitude * cos(w.k * (p.x * cos(w.direction) + p.y * sin(w.direction)) - w.phase);
   }
   return h;
@@ -24,7 +35,7 @@ float waveHeight(vec2 p) {
 vec2 waveGradient(vec2 p) {
   vec2 g = vec2(0.0);
   for (uint i = 0u; i < frame.waveCount; ++i) {
-    WaveGpu w = frame.waves[i];
+    Wave w = wave(i);
     vec2 d = vec2(cos(w.direction), sin(w.direction));
     g += (-w.amplitude * w.k * sin(w.k * dot(p, d) - w.phase)) * d;
   }

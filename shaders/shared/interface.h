@@ -130,14 +130,6 @@ LIGHTSHAFTS_CONST uint kShadingFull = 0u;
 LIGHTSHAFTS_CONST uint kShadingTrivial = 1u;  // constant colour: the raster cost without the light field
 LIGHTSHAFTS_CONST uint kShadingCount = 2u;    // R = sub-volumes the ray crosses (exactly), G = fragments shaded
 
-// One wave of the surface (docs/conventions.md): height A cos(k (x cos d + y sin d) - phase).
-struct WaveGpu {
-  float amplitude;  // A [m]
-  float k;          // wave number [rad/m]
-  float direction;  // d [rad]
-  float phase;      // phase incl. omega t, reduced to [-pi, pi] [rad]
-};
-
 // The frame parameters (binding kBindingFrame, std430). Named fields only: each vec3 is followed by
 // the scalar that fills its 16-byte slot (std430 aligns a vec3 to 16 bytes; glm::vec3 is 12 bytes),
 // so C++ and GLSL agree; the offsetof static_asserts at the end hold that.
@@ -157,7 +149,12 @@ struct FrameUniforms {
   uint gridN;          uint waveCount;          uint volumeCount;     uint batchCapacity;  // N = vertices per side; triangles per batch
   uint minPieces;      uint splitFoci;          uint hostDepth;       uint opaqueZero;  // render.segments; 0/1; 0 none, 1 standard, 2 reversed; always 0 (a loop bound the compiler cannot see through)
   float shapeTolerance; float focusTolerance;   float depthA;         float depthB;  // render.*_tolerance; host depth d -> view depth z = depthB / (d - depthA)
-  WaveGpu waves[kMaxWaves];
+  // One wave each (docs/conventions.md: height A cos(k (x cos d + y sin d) - phase)): (A [m],
+  // wave number k [rad/m], direction d [rad], phase incl. omega t, reduced to [-pi, pi] [rad]).
+  // A vec4, not a struct of four floats: lavapipe loads a struct member by member, and the
+  // composite's surface search (96 steps x the waves) took 40 % longer; common.glsl's wave(i)
+  // names the lanes.
+  vec4 waves[kMaxWaves];
 };
 
 struct SurfaceVertexGpu {
@@ -211,7 +208,6 @@ struct ConventionalVertexGpu {
 
 #ifdef __cplusplus
 static_assert(sizeof(ConventionalVertexGpu) == 32);
-static_assert(sizeof(WaveGpu) == 16);
 static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
 // std430 offsets of FrameUniforms (a vec3 starts a 16-byte slot; the scalar after it fills it).
 static_assert(offsetof(FrameUniforms, tanHalfFovX) == 12 && offsetof(FrameUniforms, right) == 16);
