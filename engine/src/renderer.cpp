@@ -284,8 +284,34 @@ void Renderer::Impl::checkSceneFits(uint32_t n) const {
                            VK_ERROR_OUT_OF_DEVICE_MEMORY);
 }
 
-void Renderer::Impl::applyScene(const Scene& s) {
-  validateScene(s);
+// Level of detail (scene.h: LevelOfDetail, docs/architecture.md): the grid the decomposition
+// draws. On flat water every vertex has the same refraction vector, Fresnel transmittance and flux,
+// so coarser cells give the same light field: the grid becomes the coarsest whose cells are at most
+// kLodMaxCellExtinctionLengths extinction lengths (1 / c of the most attenuated channel) wide, two
+// volumes for the whole patch in clear water. The bound is the fragment's: it integrates a volume's
+// segment in at most kMaxSubSegments pieces, too few where the in-scatter falls by e^-25 and more
+// along one segment (the eye 10 km down, cells of 25 / 50 / 100 extinction lengths: image means
+// 1.000 / 0.992 / 0.824 of the 9^2 grid's). Only the proposed method's volume hulls use it (the
+// tetrahedra clip rays at the near plane and need small cells; the reference and the conventional
+// method draw the grid as given).
+constexpr double kLodMaxCellExtinctionLengths = 10.0;
+
+static Scene drawnScene(const Scene& s) {
+  Scene drawn = s;
+  const bool flat = std::all_of(s.surface.waves.begin(), s.surface.waves.end(), [](const Wave& w) { return w.amplitude == 0.0; });
+  if (!flat || s.render.levelOfDetail != LevelOfDetail::Auto || s.render.method != Method::Proposed ||
+      s.render.decomposition != Decomposition::Volumes)
+    return drawn;
+  double cMax = 0.0;
+  for (int k = 0; k < 3; ++k) cMax = std::max(cMax, s.water.absorption[k] + s.water.scattering[k]);
+  const double cells = cMax > 0.0 ? std::ceil(s.surface.size * cMax / kLodMaxCellExtinctionLengths) : 1.0;
+  drawn.surface.resolution = uint32_t(std::min<double>(s.surface.resolution, std::max(2.0, cells + 1.0)));
+  return drawn;
+}
+
+void Renderer::Impl::applyScene(const Scene& given) {
+  validateScene(given);
+  const Scene s = drawnScene(given);
   checkSceneFits(s.surface.resolution);
   if (s.render.method == Method::Conventional) passes::ConventionalPass::checkScene(s);  // before any change
   // The tetrahedra are clipped at the near plane (kNearPlane): a ray loses up to that much of its

@@ -104,6 +104,7 @@ TEST_F(GpuTest, Grid1024MatchesClosedForm) {
   s.surface.size = 40;
   s.surface.center = {10, 0};
   s.surface.resolution = 1024;
+  s.render.levelOfDetail = LevelOfDetail::Off;  // the 1024^2 grid itself (auto draws flat water as one square)
   const HeadlessContext::Frame f = renderGpu(s);
   ASSERT_TRUE(allFinite(f.image));
   ASSERT_TRUE(allNonNegative(f.image));

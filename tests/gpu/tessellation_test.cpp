@@ -55,6 +55,9 @@ Scene tessellationScene(const TessCase& c) {
   s.sky.radiance = c.ambientAndSky ? Rgb{20, 30, 40} : Rgb{0, 0, 0};
   s.surface.waves.clear();
   s.surface.resolution = c.grid;
+  // The grid as given: the level of detail would draw every tessellation as one square (tested
+  // below, LevelOfDetail...).
+  s.render.levelOfDetail = LevelOfDetail::Off;
   const double size = c.cell * (c.grid - 1);
   s.surface.size = size;
   s.surface.center = {0, 0};
@@ -158,6 +161,49 @@ TEST_P(FlatTessellation, TetrahedraEqualTheClosedFormOrRefuse) {
   std::printf("[ tessellation ] tetrahedra %-36s %s\n", GetParam().name, st.describe().c_str());
   EXPECT_LE(st.median, 1e-4) << st.describe();
   EXPECT_LE(st.p99, 1e-3) << st.describe();
+}
+
+// render.level_of_detail = auto (the default) draws flat water as one square, two volumes, whatever
+// the grid: every view of the suite meets the same bounds (issue "Model only what the scene
+// requires": flat water on 1024^2 equals the closed form, median <= 1e-4).
+TEST_P(FlatTessellation, LevelOfDetailDrawsThePatchAsTwoVolumesEqualToTheClosedForm) {
+  Scene scene = tessellationScene(GetParam());
+  scene.render.levelOfDetail = LevelOfDetail::Auto;
+  const FlatComparison c = renderedAgainstFlatClosedForm(scene);
+  const ErrorStats& st = c.stats;
+  std::printf("[ tessellation ] lod auto   %-36s %s\n", GetParam().name, st.describe().c_str());
+  EXPECT_EQ(c.frame.stats.volumes, 2u);
+  ASSERT_GT(st.pixels, c.frame.image.pixelCount() / 4) << "too few lit pixels to test: " << st.describe();
+  EXPECT_LE(st.median, 1e-4) << st.describe();
+  EXPECT_LE(st.p99, GetParam().p99Bound) << st.describe();
+  EXPECT_LE(pixelsAbove(c.frame.image, c.expected, 0.01, 1e-2), 2u) << st.describe();
+}
+
+// Only flat water collapses, and only for the volume hulls: a wave of any amplitude, the
+// tetrahedra and "off" keep the grid.
+TEST_F(GpuTest, LevelOfDetailKeepsTheGridWhereTheLightDiffers) {
+  Scene flat = tessellationScene(kCases[0]);
+  flat.surface.resolution = 17;
+  flat.render.levelOfDetail = LevelOfDetail::Auto;
+  const uint32_t grid = 2u * 16u * 16u;
+  EXPECT_EQ(renderGpu(flat).stats.volumes, 2u);
+  Scene still = flat;  // waves of zero amplitude are flat water too
+  still.surface.waves = {Wave{0.0, 7.0, 10.0, 0.0}};
+  EXPECT_EQ(renderGpu(still).stats.volumes, 2u);
+  Scene wavy = flat;
+  wavy.surface.waves = {Wave{1e-4, 7.0, 10.0, 0.0}};
+  EXPECT_EQ(renderGpu(wavy).stats.volumes, grid);
+  Scene tetrahedra = flat;
+  tetrahedra.render.decomposition = Decomposition::Tetrahedra;
+  EXPECT_EQ(renderGpu(tetrahedra).stats.volumes, grid);
+  Scene off = flat;
+  off.render.levelOfDetail = LevelOfDetail::Off;
+  EXPECT_EQ(renderGpu(off).stats.volumes, grid);
+  // Murky water: cells at most 10 extinction lengths: c = 0.5 /m over the 200 m patch -> 10 cells.
+  Scene murky = flat;
+  murky.water.absorption = {0.4, 0.2, 0.1};
+  murky.water.scattering = {0.1, 0.1, 0.1};
+  EXPECT_EQ(renderGpu(murky).stats.volumes, 2u * 10u * 10u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, FlatTessellation, ::testing::ValuesIn(kCases),

@@ -344,6 +344,10 @@ TEST(SceneJson, EnumerationNamesAreExactAndListedInFull) {
             R"(render.decomposition: unknown decomposition "cubes" (expected "volumes" or "tetrahedra"))");
   EXPECT_EQ(errorOf(R"({"render": {"quadrature": ""}})"),
             R"(render.quadrature: unknown quadrature "" (expected "closed_form", "gauss2" or "gauss4"))");
+  EXPECT_EQ(errorOf(R"({"render": {"level_of_detail": "on"}})"),
+            R"(render.level_of_detail: unknown level of detail "on" (expected "auto" or "off"))");
+  EXPECT_EQ(parseScene(R"({"render": {"level_of_detail": "off"}})").render.levelOfDetail, LevelOfDetail::Off);
+  EXPECT_EQ(parseScene("{}").render.levelOfDetail, LevelOfDetail::Auto);
   EXPECT_EQ(errorOf(R"({"water": {"phase": {}}})"),
             R"(water.phase.model: missing (expected "isotropic" or "henyey_greenstein"))");
   EXPECT_EQ(errorOf(R"({"water": {"phase": {"model": "isotropic", "g": 0}}})"),

@@ -14,6 +14,7 @@ const std::vector<Knob>& knobs() {
       {"size", "WxH, e.g. 640x480", "image size in pixels (camera.width x camera.height)"},
       {"method", "proposed | conventional", "rendering method (render.method)"},
       {"decomposition", "volumes | tetrahedra", "proposed: one hull per volume piece (the paper's) or the 2002 tetrahedra"},
+      {"lod", "auto | off", "proposed, volumes: fewer, larger volumes where they give the same light (flat water: cells of 10 extinction lengths), or the whole grid (render.level_of_detail)"},
       {"quadrature", "closed_form | gauss2 | gauss4", "per-fragment integral of the proposed method"},
       {"shape_tolerance", "number > 0", "proposed: split where the rays spread by this x triangle size"},
       {"focus_tolerance", "number > 0", "proposed: split where the cross-section changes by this fraction"},
@@ -135,6 +136,10 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     if (v == "volumes") scene.render.decomposition = Decomposition::Volumes;
     else if (v == "tetrahedra") scene.render.decomposition = Decomposition::Tetrahedra;
     else bad(k, v, "unknown decomposition");
+  } else if (k == "lod") {
+    if (v == "auto") scene.render.levelOfDetail = LevelOfDetail::Auto;
+    else if (v == "off") scene.render.levelOfDetail = LevelOfDetail::Off;
+    else bad(k, v, "unknown level of detail");
   } else if (k == "quadrature") {
     if (v == "closed_form") scene.render.quadrature = Quadrature::ClosedForm;
     else if (v == "gauss2") scene.render.quadrature = Quadrature::Gauss2;

@@ -19,6 +19,9 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
   app.add_option("--method", opt.method, "proposed | reference | conventional (overrides render.method)");
   app.add_option("--decomposition", opt.decomposition,
                  "Proposed method's volume decomposition: volumes (the paper's, default) | tetrahedra (2002)");
+  app.add_option("--level-of-detail", opt.levelOfDetail,
+                 "Proposed method, volumes: auto (fewer, larger volumes where the light is the same: flat water on cells of 10 extinction lengths; "
+                 "default) | off (every volume of the grid) (overrides render.level_of_detail)");
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
   app.add_option("--shape-tolerance", opt.shapeTolerance, "Proposed method: split pieces where the rays spread by more than this x triangle size (render.shape_tolerance)");
@@ -50,6 +53,12 @@ Decomposition parseDecomposition(const std::string& s) {
   throw SceneError("--decomposition: unknown decomposition \"" + s + "\" (expected volumes or tetrahedra)");
 }
 
+LevelOfDetail parseLevelOfDetail(const std::string& s) {
+  if (s == "auto") return LevelOfDetail::Auto;
+  if (s == "off") return LevelOfDetail::Off;
+  throw SceneError("--level-of-detail: unknown level of detail \"" + s + "\" (expected auto or off)");
+}
+
 Quadrature parseQuadrature(const std::string& s) {
   if (s == "closed_form") return Quadrature::ClosedForm;
   if (s == "gauss2") return Quadrature::Gauss2;
@@ -69,6 +78,7 @@ void applyOverrides(const RenderOptions& opt, Scene& s) {
   if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
   if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
   if (!opt.decomposition.empty()) s.render.decomposition = parseDecomposition(opt.decomposition);
+  if (!opt.levelOfDetail.empty()) s.render.levelOfDetail = parseLevelOfDetail(opt.levelOfDetail);
   validateScene(s);
 }
 

@@ -17,6 +17,7 @@ struct RenderOptions {
   std::string method;             // proposed | reference | conventional (overrides render.method)
   std::string quadrature;         // closed_form | gauss2 | gauss4
   std::string decomposition;      // volumes | tetrahedra
+  std::string levelOfDetail;      // auto | off
   std::optional<uint32_t> slabs;
   std::optional<double> shapeTolerance, focusTolerance;
   unsigned threads = 0;           // reference: worker threads (0 = all cores)
@@ -43,5 +44,6 @@ bool checkOutputPath(const std::string& path, const char* extension, const char*
 Method parseMethod(const std::string& s);          // throws SceneError naming --method
 Quadrature parseQuadrature(const std::string& s);  // throws SceneError naming --quadrature
 Decomposition parseDecomposition(const std::string& s);  // throws SceneError naming --decomposition
+LevelOfDetail parseLevelOfDetail(const std::string& s);  // throws SceneError naming --level-of-detail
 
 }  // namespace lightshafts::tools

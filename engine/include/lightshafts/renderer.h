@@ -102,7 +102,8 @@ struct FrameStats {
   uint64_t fragmentsShaded = 0;     // shafts pass: fragment shader invocations
   uint64_t primitivesRasterised = 0;// shafts pass: primitives output by clipping
   uint64_t verticesShaded = 0;      // shafts pass: vertex shader invocations
-  uint32_t volumes = 0;         // illumination volumes (2 (N-1)^2)
+  uint32_t volumes = 0;         // illumination volumes drawn: 2 (N-1)^2 of the grid drawn (the level of detail
+                                // draws flat water on a coarser grid: render.level_of_detail)
   uint32_t volumesKept = 0;     // volumes that emitted geometry (after culling)
   uint32_t trianglesNeeded = 0; // sub-volume screen triangles the decomposition produced
   uint32_t triangleCapacity = 0;  // batches x triangles per batch (the vertex buffer holds one batch)

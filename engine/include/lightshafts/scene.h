@@ -86,6 +86,13 @@ enum class Decomposition { Volumes, Tetrahedra };
 // How each fragment integrates its segment (a speed/accuracy knob of the proposed method).
 enum class Quadrature { ClosedForm, Gauss2, Gauss4 };
 
+// Level of detail of the proposed method's volumes (docs/architecture.md, "Level of detail"):
+// Auto draws fewer, larger volumes where they give the same light field: on flat water (no wave
+// with a non-zero amplitude) the coarsest grid whose cells are at most 10 extinction lengths wide
+// (two volumes for the whole patch in clear water), whatever surface.resolution says; Off draws
+// every volume of the surface grid (the tessellation tests).
+enum class LevelOfDetail { Auto, Off };
+
 struct Render {
   double maxDistance = 60.0;  // [m] where view rays end if they meet nothing
   // Relative error budget of the truncation (docs/conventions.md, "Truncation"): a beam is cut where
@@ -95,6 +102,7 @@ struct Render {
   Method method = Method::Proposed;
   Decomposition decomposition = Decomposition::Volumes;
   Quadrature quadrature = Quadrature::ClosedForm;
+  LevelOfDetail levelOfDetail = LevelOfDetail::Auto;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
   // Tetrahedra: split a volume along its rays where the rays' spread over a piece exceeds this x
   // triangle size, or where its cross-section changes by more than this fraction; Volumes: the same

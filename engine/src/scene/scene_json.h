@@ -32,6 +32,7 @@ NLOHMANN_JSON_SERIALIZE_ENUM(Decomposition, {{Decomposition::Volumes, "volumes"}
 NLOHMANN_JSON_SERIALIZE_ENUM(Quadrature, {{Quadrature::ClosedForm, "closed_form"},
                                           {Quadrature::Gauss2, "gauss2"},
                                           {Quadrature::Gauss4, "gauss4"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(LevelOfDetail, {{LevelOfDetail::Auto, "auto"}, {LevelOfDetail::Off, "off"}})
 
 namespace scene_json {
 

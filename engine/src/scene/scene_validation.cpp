@@ -296,6 +296,7 @@ void validateRender(const Render& r) {
   checkNamed("render.method", r.method);
   checkNamed("render.decomposition", r.decomposition);
   checkNamed("render.quadrature", r.quadrature);
+  checkNamed("render.level_of_detail", r.levelOfDetail);
   checkInterval("render.shape_tolerance", r.shapeTolerance, 0.01, true, 100.0, true, "");
   checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
   checkCountRange("render.segments", r.segments, 1, kMaxSegments);

@@ -125,6 +125,7 @@ OJson renderJson(const Render& r) {
   render["method"] = enumName(r.method, "render.method");
   render["decomposition"] = enumName(r.decomposition, "render.decomposition");
   render["quadrature"] = enumName(r.quadrature, "render.quadrature");
+  render["level_of_detail"] = enumName(r.levelOfDetail, "render.level_of_detail");
   render["split_foci"] = r.splitFoci;
   render["shape_tolerance"] = r.shapeTolerance;
   render["focus_tolerance"] = r.focusTolerance;
