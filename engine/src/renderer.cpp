@@ -640,6 +640,7 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
   st.batches = slot.batches;  // as recorded (the renderer's count may have grown since)
+  st.overflow = c.trianglesNeeded > slot.capacity;
   if (slot.conventional) {  // its counters come from the CPU, not from the counters buffer
     const passes::ConventionalStats& cs = impl_->conventionalPass->stats(slotIndex);
     st.volumesKept = cs.volumesKept;
@@ -647,10 +648,9 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
     st.triangleCapacity = cs.triangles;
     st.tetrahedra = cs.tetrahedra;
     st.cpuPrepareMs = cs.cpuPrepareMs;
-    st.overflow = false;
+    st.overflow = false;  // the CPU's buffers grow to fit (the GPU counters are a proposed frame's)
     st.batches = 1;
   }
-  st.overflow = c.trianglesNeeded > slot.capacity;
   st.cpuRecordMs = slot.cpuRecordMs;
   if (slot.statisticsRecorded) {
     uint64_t q[4] = {};  // vertex, clipping primitives, fragment (bit order), availability

@@ -153,6 +153,29 @@ TEST_F(GpuTest, BatchedFramesEqualOneBatchFrames) {
 }
 
 // Misuse at the boundary gives an error value that names the problem, never an abort.
+// A slot that drew a batched proposed frame and then a conventional one: the conventional frame's
+// statistics come from the CPU, not from the proposed frame's counters still in the slot (which
+// once made readStats report an overflow, and HeadlessContext::render retry and give up).
+TEST_F(GpuTest, ConventionalAfterBatchedFrameReportsNoOverflow) {
+  HeadlessContext& ctx = sharedContext();
+  Scene s = smallDefaultScene(96, 64, 64);
+  DeviceInfo small = ctx.deviceInfo();
+  small.vertexBufferBytes = 1024 * 3 * 48;  // 1536 hull triangles per batch
+  auto r = Renderer::create(small);
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r.value()->setScene(s));
+  const HeadlessContext::Frame batched = ctx.render(*r.value(), 96, 64);
+  ASSERT_GT(batched.stats.trianglesNeeded, batched.stats.triangleCapacity / batched.stats.batches)
+      << "the slot's counters must need more than one batch holds";
+  s.render.method = Method::Conventional;
+  ASSERT_TRUE(r.value()->setScene(s));
+  const HeadlessContext::Frame conventional = ctx.render(*r.value(), 96, 64);
+  EXPECT_FALSE(conventional.stats.overflow);
+  EXPECT_EQ(conventional.attempts, 1);
+  EXPECT_EQ(conventional.stats.batches, 1u);
+  EXPECT_GT(conventional.stats.tetrahedra, 0u);
+}
+
 TEST_F(GpuTest, BoundaryErrorsAreValuesWithReasons) {
   HeadlessContext& ctx = sharedContext();
   DeviceInfo none;
