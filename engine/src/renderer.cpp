@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "frame/frame_uniforms.h"
@@ -323,22 +324,27 @@ void Renderer::Impl::applyScene(const Scene& given) {
                                " m: render.decomposition \"tetrahedra\" clips rays at " + std::to_string(gpu::kNearPlane) +
                                " m and needs max_distance >= " + std::to_string(kTetMinDistance) + " m; use \"volumes\"",
                            VK_ERROR_FEATURE_NOT_PRESENT);
+  // From here on a failure (an allocation, a pipeline) leaves no scene: record() refuses until a
+  // setScene succeeds, rather than drawing buffers and passes of two different scenes. New objects
+  // are made before the old ones are retired, so each member stays whole.
+  hasScene = false;
   const uint32_t n = s.surface.resolution;
   if (n != gridN) {
-    retire(std::move(surface));
-    retire(std::move(counts));
     const uint32_t volumes = 2 * (n - 1) * (n - 1);
-    surface = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(n) * n * sizeof(gpu::SurfaceVertexGpu),
-                                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryKind::DeviceLocal, "surface");
-    counts = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(volumes + 1) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                           gpu::MemoryKind::DeviceLocal, "volume counts");
+    auto newSurface = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(n) * n * sizeof(gpu::SurfaceVertexGpu),
+                                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                                    gpu::MemoryKind::DeviceLocal, "surface");
+    auto newCounts = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(volumes + 1) * sizeof(uint32_t), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                                   gpu::MemoryKind::DeviceLocal, "volume counts");
+    retire(std::exchange(surface, std::move(newSurface)));
+    retire(std::exchange(counts, std::move(newCounts)));
     gridN = n;
     ++version;
   }
   if (!decomposePass || s.render.decomposition != decomposition) {
-    retire(std::move(decomposePass));
+    auto pass = std::make_shared<passes::DecomposePass>(passCtx, s.render.decomposition);
+    retire(std::exchange(decomposePass, std::move(pass)));
     decomposition = s.render.decomposition;
-    decomposePass = std::make_shared<passes::DecomposePass>(passCtx, decomposition);
     batches = 1;
     capacity = 0;
   }
@@ -353,8 +359,8 @@ void Renderer::Impl::applyScene(const Scene& given) {
   if (s.render.method == Method::Conventional && !conventionalPass)
     conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
-  hasScene = true;
   ensureVariants(compositePass ? compositePass->variant().depth : false);
+  hasScene = true;
 }
 
 // Pipelines are specialised on the scene's shading needs and on whether a host depth is bound
@@ -407,7 +413,8 @@ void Renderer::Impl::probeDevice(const Slot& slot) {
 }
 
 void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) {
-  if (!hasScene) throw gpu::VulkanError("record() called before setScene()", VK_ERROR_INITIALIZATION_FAILED);
+  if (!hasScene)
+    throw gpu::VulkanError("record() called before a setScene() that succeeded", VK_ERROR_INITIALIZATION_FAILED);
   if (frame.slot >= slots.size())
     throw gpu::VulkanError("frame slot " + std::to_string(frame.slot) + " is not below framesInFlight " + std::to_string(slots.size()),
                            VK_ERROR_INITIALIZATION_FAILED);

@@ -29,6 +29,8 @@ const std::vector<Knob>& knobs() {
       {"vertex_budget", "MiB >= 1", "memory of the sub-volume vertex buffer (one batch; capped by maxStorageBufferRange)"},
       {"time", "seconds", "surface time (waves move with omega^2 = g k)"},
       {"zenith", "degrees in [0, 90]", "sun zenith angle (sun.zenith_deg)"},
+      {"phase", "isotropic | henyey_greenstein", "water.phase.model (the scene's g for henyey_greenstein; pipelines are specialised on it)"},
+      {"ambient", "on | off", "off: no ambient light and no sky (water.ambient = sky.radiance = 0: the composite pass is specialised away)"},
   };
   return k;
 }
@@ -174,6 +176,13 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     scene.surface.time = number(k, v);
   } else if (k == "zenith") {
     scene.sun.zenithDeg = number(k, v);
+  } else if (k == "phase") {
+    if (v == "isotropic") scene.water.phase = PhaseModel::Isotropic;
+    else if (v == "henyey_greenstein") scene.water.phase = PhaseModel::HenyeyGreenstein;
+    else bad(k, v, "unknown phase model");
+  } else if (k == "ambient") {
+    if (v == "off") scene.water.ambient = scene.sky.radiance = Rgb{0, 0, 0};
+    else if (v != "on") bad(k, v, "expected on or off");
   } else {
     throw std::invalid_argument("unknown key \"" + k + "\" (keys: " + knownKeys() + ")");
   }

@@ -145,6 +145,7 @@ struct Bench {
     result.counters.coveredFragments = own.second;
     Scene s = job.scene;
     s.render.decomposition = Decomposition::Volumes;
+    s.render.levelOfDetail = LevelOfDetail::Off;  // the tetrahedra draw the whole grid: count its volumes
     result.counters.crossings = job.scene.render.decomposition == Decomposition::Volumes ? own.first : sums(s).first;
     result.counters.pixels = double(s.camera.width) * s.camera.height;
     check(renderer->setTrivialShading(job.settings.trivial));

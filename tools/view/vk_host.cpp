@@ -37,7 +37,7 @@ WindowHost::WindowHost(const HostOptions& options) {
 WindowHost::~WindowHost() { release(); }
 
 void WindowHost::release() {
-  if (VkDevice d = device_.ref.device) {
+  if (VkDevice d = device_.ref.device; d && vk_.vkDestroyDevice && vk_.vkDeviceWaitIdle) {  // loaded first
     vk_.vkDeviceWaitIdle(d);
     destroySwapchain();
     vk_.vkDestroyDevice(d, nullptr);

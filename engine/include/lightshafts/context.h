@@ -69,7 +69,8 @@ class HeadlessContext {
   // Re-renders when the sub-volume buffer overflowed (the renderer grows it). Throws on failure.
   // With `depth`, the frame is cut at that host depth (renderer.h: FrameInputs::depth).
   Frame render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth = nullptr);
-  // Reads back the renderer's GPU surface buffer (after render()): 12 floats per grid vertex.
+  // Reads back the renderer's GPU surface buffer (after render()): 12 floats per vertex of the grid
+  // drawn (render.level_of_detail "auto" draws flat water on a coarser grid; "off": the scene's).
   std::vector<float> readSurface(const Renderer& renderer);
 
   struct Impl;

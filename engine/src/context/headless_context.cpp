@@ -29,7 +29,7 @@ struct HeadlessContext::Impl {
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
   ~Impl() {
-    if (VkDevice d = device.ref.device) {
+    if (VkDevice d = device.ref.device; d && fn.vkDestroyDevice && fn.vkDeviceWaitIdle) {  // loaded first
       fn.vkDeviceWaitIdle(d);
       if (fence) fn.vkDestroyFence(d, fence, nullptr);
       if (commandPool) fn.vkDestroyCommandPool(d, commandPool, nullptr);

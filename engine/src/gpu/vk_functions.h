@@ -101,8 +101,8 @@ namespace lightshafts::gpu {
 
 #define LIGHTSHAFTS_HOST_DEVICE_FUNCTIONS(X) \
   X(vkDestroyDevice)                         \
-  X(vkGetDeviceQueue)                        \
   X(vkDeviceWaitIdle)                        \
+  X(vkGetDeviceQueue)                        \
   X(vkCreateCommandPool)                     \
   X(vkDestroyCommandPool)                    \
   X(vkAllocateCommandBuffers)                \
@@ -178,8 +178,9 @@ struct HostFunctions : VkFunctions {
     return nullptr;
   }
   const char* loadInstance(VkInstance instance, bool debugUtils, bool surface) {
-    if (const char* missing = loadInstanceLevel(instance)) return missing;
+    // First: vkDestroyInstance, so that a function missing below still lets the caller clean up.
     LIGHTSHAFTS_HOST_INSTANCE_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
+    if (const char* missing = loadInstanceLevel(instance)) return missing;
     if (debugUtils) {
       LIGHTSHAFTS_DEBUG_UTILS_FUNCTIONS(LIGHTSHAFTS_LOAD_INSTANCE_FUNCTION)
     }
@@ -189,7 +190,7 @@ struct HostFunctions : VkFunctions {
     return nullptr;
   }
   const char* loadDevice(VkDevice device, bool swapchain) {
-    LIGHTSHAFTS_HOST_DEVICE_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE_FUNCTION)  // first: vkDestroyDevice
+    LIGHTSHAFTS_HOST_DEVICE_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE_FUNCTION)  // first: vkDestroyDevice, vkDeviceWaitIdle
     if (const char* missing = loadDeviceLevel(device)) return missing;
     if (swapchain) {
       LIGHTSHAFTS_SWAPCHAIN_FUNCTIONS(LIGHTSHAFTS_LOAD_DEVICE_FUNCTION)

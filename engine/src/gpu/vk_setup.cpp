@@ -32,7 +32,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT 
                                          const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   const bool error = severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
   const bool warning = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) && (type & VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT);
-  if (error || warning) static_cast<ValidationLog*>(user)->report(error, data->pMessage ? data->pMessage : "");
+  if ((error || warning) && user) static_cast<ValidationLog*>(user)->report(error, data->pMessage ? data->pMessage : "");
   return VK_FALSE;
 }
 
@@ -129,8 +129,10 @@ void createInstance(HostFunctions& fn, const InstanceOptions& options, Instance&
 }
 
 void destroyInstance(const HostFunctions& fn, Instance& instance) {
-  if (instance.messenger) fn.vkDestroyDebugUtilsMessengerEXT(instance.handle, instance.messenger, nullptr);
-  if (instance.handle) fn.vkDestroyInstance(instance.handle, nullptr);
+  // Null checks: a load that failed part-way leaves later functions unloaded.
+  if (instance.messenger && fn.vkDestroyDebugUtilsMessengerEXT)
+    fn.vkDestroyDebugUtilsMessengerEXT(instance.handle, instance.messenger, nullptr);
+  if (instance.handle && fn.vkDestroyInstance) fn.vkDestroyInstance(instance.handle, nullptr);
   instance.messenger = VK_NULL_HANDLE;
   instance.handle = VK_NULL_HANDLE;
 }

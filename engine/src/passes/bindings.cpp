@@ -67,14 +67,17 @@ VkBuffer bufferAt(const FrameResources& res, uint32_t binding) {
 void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
   if (uses_.empty()) return;
   Slot& slot = slots_[slotIndex];
+  // Buffers are replaced only by the renderer, which changes `version`; the image binding is
+  // written every frame: a host may destroy its depth view and get the same handle value back for
+  // a new image (the headless context does, every frame), and a descriptor of the freed one must
+  // not survive.
   const bool buffers = slot.buffersVersion != res.version;
-  const bool depth = slot.depthView != res.depth.imageView || slot.depthLayout != res.depth.imageLayout;
   std::vector<VkDescriptorBufferInfo> infos;
   infos.reserve(uses_.size());  // stable addresses for the writes below
   std::vector<VkWriteDescriptorSet> writes;
   for (const BindingUse& u : uses_) {
     const bool image = u.type == VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-    if (image ? !depth : !buffers) continue;
+    if (!image && !buffers) continue;
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = slot.set;
     w.dstBinding = u.binding;
@@ -90,8 +93,6 @@ void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
   }
   if (!writes.empty()) dev_->fn->vkUpdateDescriptorSets(dev_->device, uint32_t(writes.size()), writes.data(), 0, nullptr);
   slot.buffersVersion = res.version;
-  slot.depthView = res.depth.imageView;
-  slot.depthLayout = res.depth.imageLayout;
 }
 
 void PassBindings::bind(VkCommandBuffer cmd, VkPipelineBindPoint point, uint32_t slotIndex) const {

@@ -39,8 +39,8 @@ class PassBindings {
 
   VkPipelineLayout layout() const { return pipelineLayout_.get(); }
   VkDescriptorSet set(uint32_t slot) const { return slots_[slot].set; }
-  // Points the slot's set at `res`; writes only what changed since the slot's last update (the
-  // slot must not be in flight).
+  // Points the slot's set at `res`: the buffers when `res.version` changed since the slot's last
+  // update, the depth image always (the slot must not be in flight).
   void update(uint32_t slot, const FrameResources& res);
   void bind(VkCommandBuffer cmd, VkPipelineBindPoint point, uint32_t slot) const;
 
@@ -48,8 +48,6 @@ class PassBindings {
   struct Slot {
     VkDescriptorSet set = VK_NULL_HANDLE;
     uint64_t buffersVersion = ~0ull;
-    VkImageView depthView = VK_NULL_HANDLE;
-    VkImageLayout depthLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   };
   const gpu::DeviceRef* dev_ = nullptr;
   std::vector<BindingUse> uses_;

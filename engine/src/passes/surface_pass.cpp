@@ -20,10 +20,10 @@ SurfacePass::SurfacePass(const PassContext& ctx)
 
 void SurfacePass::record(VkCommandBuffer cmd, const FrameBuffers& fb) const {
   const auto& fn = *ctx_.dev->fn;
-  // The previous frame's decomposition (compute) and shafts (fragment) read the surface this
-  // dispatch overwrites, and its own surface pass wrote it.
+  // The previous frame's decomposition (compute), shafts (fragment) and a host's
+  // recordSurfaceCopy (copy) read the surface this dispatch overwrites; its surface pass wrote it.
   const VkBufferMemoryBarrier2 before = gpu::bufferBarrier(
-      fb.surface, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+      fb.surface, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COPY_BIT,
       VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
   gpu::cmdBarriers(*ctx_.dev, cmd, &before, 1);
   fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
