@@ -39,7 +39,7 @@ struct Camera {
 };
 
 struct Sun {
-  double zenithDeg = 30.0;   // [0, 90]; 90 = on the horizon (no light enters)
+  double zenithDeg = 30.0;   // [0, 90]; 90 = on the horizon (no light enters flat water; wave facets facing the sun still refract it)
   double azimuthDeg = 0.0;   // from +x toward +y
   Rgb irradiance{1000.0, 1000.0, 1000.0};  // [W/m^2] on a plane facing the sun, above water
   double angularDiameterDeg = 0.53;        // [deg], >= 0; blurs caustic foci
