@@ -17,13 +17,15 @@ namespace {
 
 // libbenchmark's cv of a counter whose mean is 0 (e.g. pareto = 0 in every frame) is 0/0, which
 // its JSONReporter writes as a bare NaN: not JSON (nlohmann::json and jq reject it). This reporter
-// leaves such counters out of the row they would spoil.
+// leaves such counters out of the row they would spoil, and leaves out a row whose time itself is
+// not finite (the cv of a GPU time that is 0 in every frame: a queue without timestamps).
 class FiniteJsonReporter final : public benchmark::JSONReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     std::vector<Run> finite = runs;
+    std::erase_if(finite, [](const Run& r) { return !std::isfinite(r.real_accumulated_time) || !std::isfinite(r.cpu_accumulated_time); });
     for (Run& r : finite) std::erase_if(r.counters, [](const auto& c) { return !std::isfinite(c.second.value); });
-    JSONReporter::ReportRuns(finite);
+    if (!finite.empty()) JSONReporter::ReportRuns(finite);
   }
 };
 
