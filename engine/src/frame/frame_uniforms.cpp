@@ -4,27 +4,24 @@
 #include <cmath>
 
 #include "lightshafts/surface.h"
+#include "math/vec3.h"
 
 namespace lightshafts::frame {
 
 namespace {
-glm::vec3 v3(const Vec3& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
+using math::cross;
+using math::normalize;
+using math::operator-;
 
-Vec3 normalized(Vec3 v) {
-  const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  return {v[0] / l, v[1] / l, v[2] / l};
-}
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+glm::vec3 v3(const Vec3& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 }  // namespace
 
 gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_t height, const DepthTarget* depth,
                                      uint32_t batchCapacity) {
   gpu::FrameUniforms u{};
   const Camera& cam = scene.camera;
-  const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1], cam.lookAt[2] - cam.position[2]});
-  const Vec3 r = normalized(cross(f, cam.up));
+  const Vec3 f = normalize(cam.lookAt - cam.position);
+  const Vec3 r = normalize(cross(f, cam.up));
   const double tanY = std::tan(0.5 * cam.fovYDeg * kPi / 180.0);
   u.eye = v3(cam.position);
   u.tanHalfFovX = float(tanY * double(width) / double(height));

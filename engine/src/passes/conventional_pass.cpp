@@ -44,6 +44,7 @@
 #include <string>
 
 #include "lightshafts/surface.h"
+#include "math/vec3.h"
 #include "reference/reference_model.h"
 
 namespace lightshafts::passes {
@@ -52,13 +53,13 @@ static_assert(float(reference::kMinBeamDescent) == gpu::kMinBeamDescent, "the CP
 
 namespace {
 
-using reference::cross;
-using reference::dot;
-using reference::length;
-using reference::normalize;
-using reference::operator+;
-using reference::operator-;
-using reference::operator*;
+using math::cross;
+using math::dot;
+using math::length;
+using math::normalize;
+using math::operator+;
+using math::operator-;
+using math::operator*;
 
 constexpr uint32_t kNone = ~0u;
 

@@ -11,6 +11,7 @@
 
 #include "lightshafts/scene.h"
 #include "lightshafts/surface.h"
+#include "math/vec3.h"
 
 namespace lightshafts::reference {
 
@@ -25,16 +26,14 @@ inline double beamToEyeDepth(const SurfaceVertex& v, const Vec3& eye) {
   return std::max(0.0, (v.position[2] - eye[2]) / std::max(-v.refracted[2], kMinBeamDescent));
 }
 
-// ---- small vector helpers ---------------------------------------------------------------------
-inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-inline Vec3 operator-(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline Vec3 operator*(double s, const Vec3& a) { return {s * a[0], s * a[1], s * a[2]}; }
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-inline double length(const Vec3& a) { return std::sqrt(dot(a, a)); }
-inline Vec3 normalize(const Vec3& a) { return (1.0 / length(a)) * a; }
+// ---- small vector helpers (math/vec3.h) -------------------------------------------------------
+using math::operator+;
+using math::operator-;
+using math::operator*;
+using math::cross;
+using math::dot;
+using math::length;
+using math::normalize;
 
 // ---- one illumination volume --------------------------------------------------------------------
 // x(w, s) = S0 + w1 E1(s) + w2 E2(s) + s t0, E_k(s) = (S_k - S0) + s (t_k - t0),
