@@ -39,6 +39,7 @@ endfunction()
 
 lightshafts_embed_shaders(lightshafts_shaders lightshafts_spv ${CMAKE_CURRENT_SOURCE_DIR}
   surface.comp
+  lod_flux.comp
   decompose.comp
   hulls.comp
   scan.comp

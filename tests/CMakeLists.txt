@@ -46,7 +46,7 @@ add_executable(lightshafts_unit_tests ${unit_sources})
 target_link_libraries(lightshafts_unit_tests PRIVATE lightshafts_test_support GTest::gtest_main
   nlohmann_json::nlohmann_json lightshafts_warnings)
 # Internal headers for tests of engine internals (e.g. gpu/requirements.h).
-target_include_directories(lightshafts_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_include_directories(lightshafts_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/shaders/shared)
 lightshafts_discover_tests(lightshafts_unit_tests)
 
 # GPU tests: run the renderer on the Vulkan device (lavapipe in CI) with validation on.

@@ -11,6 +11,7 @@
 
 #include "frame/frame_uniforms.h"
 #include "frame/host_images.h"
+#include "frame/surface_lod_buffers.h"
 #include "gpu/device.h"
 #include "gpu/requirements.h"
 #include "gpu/timer.h"
@@ -71,9 +72,11 @@ struct Renderer::Impl {
     double cpuRecordMs = 0;
     bool conventional = false;  // the slot's last frame used the conventional method
     uint64_t sceneVersion = 0;  // Impl::sceneVersion when the slot's last frame was recorded
+    uint32_t volumes = 0;       // volumes drawn by the slot's last frame (level of detail)
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
+  std::unique_ptr<frame::SurfaceLodBuffers> lodBuffers;  // the level of detail of waves
 
   // Shared across slots (each pass waits for the previous frame's uses of what it overwrites).
   std::shared_ptr<gpu::Buffer> surface, counts, vertices;
@@ -216,6 +219,7 @@ void Renderer::Impl::createDepthPlaceholder() {
 void Renderer::Impl::init() {
   loadDevice();
   createSlots();
+  lodBuffers = std::make_unique<frame::SurfaceLodBuffers>(dev, info.framesInFlight);
   createDepthPlaceholder();
   if (timestamps) timer = gpu::GpuTimer(dev, info.framesInFlight, props.limits.timestampPeriod, queueFamily.timestampValidBits);
   // Each pass makes its own descriptor sets (one per slot) and pipeline layout (passes/bindings.h).
@@ -454,14 +458,28 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   planBatches(slot);
   slot.sceneVersion = sceneVersion;
   ensureVariants(frame.depth != nullptr);
-  const gpu::FrameUniforms u = frame::makeFrameUniforms(scene, frame.color.width, frame.color.height, frame.depth, capacity);
+  // Waves under level_of_detail auto: the view's restricted quadtree (flat water has drawnScene's grid).
+  const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
+  const bool lodEnabled = waves && scene.render.levelOfDetail == LevelOfDetail::Auto && scene.render.method == Method::Proposed &&
+                          scene.render.decomposition == Decomposition::Volumes;
+  const frame::FrameLod lod = lodBuffers->prepare(scene, lodEnabled, frame.slot, frame.color.height, sceneVersion,
+                                                  [this](std::shared_ptr<void> p) { retire(std::move(p)); });
+  if (lod.replaced) ++version;
+  gpu::FrameUniforms u = frame::makeFrameUniforms(scene, frame.color.width, frame.color.height, frame.depth, capacity);
+  u.lodIndexed = lod.indexed ? 1u : 0u;
+  u.lodBlocks = lod.indexed ? lod.blocks : 0u;
+  u.volumeCount = lod.volumes;
   std::memcpy(slot.uniforms.mapped(), &u, sizeof(u));
+  slot.volumes = lod.volumes;
   passes::FrameResources res;
   res.frame = slot.uniforms.handle();
   res.surface = surface->handle();
   res.counts = counts->handle();
   res.vertices = vertices->handle();
   res.counters = slot.counters.handle();
+  res.lodVolumes = lodBuffers->volumes(frame.slot);
+  res.lodBlocks = lodBuffers->blocks(frame.slot);
+  res.lodScale = lodBuffers->scale();
   res.version = version;
   res.depth = frame.depth ? VkDescriptorImageInfo{depthSampler.get(), frame.depth->view, host.depthReadLayout()}
                           : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
@@ -479,8 +497,10 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   fb.counts = counts->handle();
   fb.vertices = vertices->handle();
   fb.counters = slot.counters.handle();
+  fb.lodScale = lodBuffers->scale();
   fb.gridVertices = gridN * gridN;
-  fb.volumes = 2 * (gridN - 1) * (gridN - 1);
+  fb.volumes = lod.volumes;
+  fb.lodBlocks = u.lodBlocks;
   return fb;
 }
 
@@ -642,7 +662,7 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.valid = true;
   gpu::CountersGpu c;
   std::memcpy(&c, slot.counters.mapped(), sizeof(c));
-  st.volumes = 2 * (impl_->gridN - 1) * (impl_->gridN - 1);
+  st.volumes = slot.volumes;
   st.volumesKept = c.volumesKept;
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;

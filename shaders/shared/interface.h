@@ -111,6 +111,12 @@ LIGHTSHAFTS_CONST uint kBindingCounts = 2;    // uint[volumes + 1]: per-volume t
 LIGHTSHAFTS_CONST uint kBindingVertices = 3;  // ShaftVertexGpu[capacity * 3]
 LIGHTSHAFTS_CONST uint kBindingCounters = 4;  // CountersGpu (indirect draw arguments first)
 LIGHTSHAFTS_CONST uint kBindingDepth = 5;     // sampler2D of the host's depth (optional)
+LIGHTSHAFTS_CONST uint kBindingLodVolumes = 6;  // LodVolumeGpu[volumeCount] (per slot; read when lodIndexed)
+LIGHTSHAFTS_CONST uint kBindingLodBlocks = 7;   // LodBlockGpu[lodBlocks] (per slot)
+LIGHTSHAFTS_CONST uint kBindingLodScale = 8;    // float[lodBlocks]: each coarse block's flux scale (lod_flux.comp)
+
+// LodVolumeGpu.block of a volume that is one triangle of a grid cell (its flux needs no scale).
+LIGHTSHAFTS_CONST uint kLodFineVolume = 0xffffffffu;
 
 // ShaftVertexGpu.flags
 LIGHTSHAFTS_CONST uint kFlagEyeEntry = 1u;  // the segment starts at the eye (the eye is inside the volume)
@@ -149,6 +155,9 @@ struct FrameUniforms {
   uint gridN;          uint waveCount;          uint volumeCount;     uint batchCapacity;  // N = vertices per side; triangles per batch
   uint minPieces;      uint splitFoci;          uint hostDepth;       uint opaqueZero;  // render.segments; 0/1; 0 none, 1 standard, 2 reversed; always 0 (a loop bound the compiler cannot see through)
   float shapeTolerance; float focusTolerance;   float depthA;         float depthB;  // render.*_tolerance; host depth d -> view depth z = depthB / (d - depthA)
+  // Level of detail of waves (engine/src/lod/surface_lod.h): 1 = volume v's corners are
+  // LodVolumeGpu[v] (volumeCount of them), 0 = the grid's two triangles per cell; coarse blocks.
+  uint lodIndexed;     uint lodBlocks;          uint lodPad0;         uint lodPad1;
   // One wave each (docs/conventions.md: height A cos(k (x cos d + y sin d) - phase)): (A [m],
   // wave number k [rad/m], direction d [rad], phase incl. omega t, reduced to [-pi, pi] [rad]).
   // A vec4, not a struct of four floats: lavapipe loads a struct member by member, and the
@@ -183,6 +192,24 @@ struct HullVertexGpu {
   uint pad1;
 };
 
+// Level of detail (engine/src/lod/surface_lod.h): one drawn volume, its three grid vertices and
+// the coarse block it belongs to (kLodFineVolume: a cell's own triangle).
+struct LodVolumeGpu {
+  uint v0;
+  uint v1;
+  uint v2;
+  uint block;
+};
+
+// A coarse block of 2^L x 2^L cells from cell (i0, j0), and its volumes
+// [firstVolume, firstVolume + volumeCount) (2 to 8 triangles, contiguous).
+struct LodBlockGpu {
+  uint origin;  // i0 | j0 << 16 (surface.resolution <= 4096)
+  uint cells;   // 2^L
+  uint firstVolume;
+  uint volumeCount;
+};
+
 struct CountersGpu {
   uint trianglesNeeded;  // total (> batches x batch capacity: overflow)
   uint volumesKept;      // volumes that emitted at least one triangle
@@ -208,7 +235,7 @@ struct ConventionalVertexGpu {
 
 #ifdef __cplusplus
 static_assert(sizeof(ConventionalVertexGpu) == 32);
-static_assert(sizeof(FrameUniforms) == 16 * 15 + 16 * kMaxWaves);
+static_assert(sizeof(FrameUniforms) == 16 * 16 + 16 * kMaxWaves);
 // std430 offsets of FrameUniforms (a vec3 starts a 16-byte slot; the scalar after it fills it).
 static_assert(offsetof(FrameUniforms, tanHalfFovX) == 12 && offsetof(FrameUniforms, right) == 16);
 static_assert(offsetof(FrameUniforms, maxDistance) == 44 && offsetof(FrameUniforms, nearPlane) == 60);
@@ -218,12 +245,14 @@ static_assert(offsetof(FrameUniforms, truncationBudget) == 140 && offsetof(Frame
 static_assert(offsetof(FrameUniforms, viewport) == 160 && offsetof(FrameUniforms, invViewport) == 168);
 static_assert(offsetof(FrameUniforms, surfaceSize) == 176 && offsetof(FrameUniforms, gridN) == 192);
 static_assert(offsetof(FrameUniforms, minPieces) == 208 && offsetof(FrameUniforms, shapeTolerance) == 224);
-static_assert(offsetof(FrameUniforms, depthB) == 236 && offsetof(FrameUniforms, waves) == 240);
+static_assert(offsetof(FrameUniforms, depthB) == 236 && offsetof(FrameUniforms, lodIndexed) == 240);
+static_assert(offsetof(FrameUniforms, waves) == 256);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
 static_assert(sizeof(HullVertexGpu) == 32);
 static_assert(sizeof(CountersGpu) == 16 + 16 * kMaxBatches);
 static_assert(sizeof(BatchPush) == 8);
+static_assert(sizeof(LodVolumeGpu) == 16 && sizeof(LodBlockGpu) == 16);
 }  // namespace lightshafts::gpu
 #endif
 

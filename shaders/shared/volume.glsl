@@ -7,6 +7,7 @@
 #include "volume_view.glsl"
 
 layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };
+layout(std430, set = 0, binding = kBindingLodScale) readonly buffer LodScaleBuf { float lodScale[]; };
 
 // Volume data
 vec3 gS0, gE1, gE2, gT0, gT1, gT2, gF;
@@ -24,6 +25,7 @@ void loadVolume(uint volume) {
   gT1 = v1.refracted.xyz;
   gT2 = v2.refracted.xyz;
   gF = vec3(v0.position.w, v1.position.w, v2.position.w);
+  if (frame.lodIndexed != 0u && lodVolumes[volume].block != kLodFineVolume) gF *= lodScale[lodVolumes[volume].block];
   float c0 = length(cross(gE1, gE2));
   gInvC0 = 1.0 / c0;
   float alpha = frame.sunRadiusInWater;

@@ -132,8 +132,12 @@ bool pieceContains(vec3 A[3], vec3 T[3], float s0, float s1, vec3 x, float margi
   return residual <= 1e-4 * size && C.x > m && C.y > m && C.x + C.y < 1.0 - m && C.z > s0 + ms && C.z < s1 - ms;
 }
 
-// The three surface vertices of volume v (two triangles per grid cell).
+layout(std430, set = 0, binding = kBindingLodVolumes) readonly buffer LodVolumeBuf { LodVolumeGpu lodVolumes[]; };
+
+// The three surface vertices of volume v: the level of detail's triangle, or two triangles per
+// grid cell.
 uvec3 volumeVertices(uint v) {
+  if (frame.lodIndexed != 0u) return uvec3(lodVolumes[v].v0, lodVolumes[v].v1, lodVolumes[v].v2);
   uint n = frame.gridN;
   uint cell = v / 2u, i = cell % (n - 1u), j = cell / (n - 1u);
   uint a = j * n + i;

@@ -179,8 +179,8 @@ TEST_P(FlatTessellation, LevelOfDetailDrawsThePatchAsTwoVolumesEqualToTheClosedF
   EXPECT_LE(pixelsAbove(c.frame.image, c.expected, 0.01, 1e-2), 2u) << st.describe();
 }
 
-// Only flat water collapses, and only for the volume hulls: a wave of any amplitude, the
-// tetrahedra and "off" keep the grid.
+// Only flat water collapses to the coarsest exact grid, and only for the volume hulls: a wave of
+// any amplitude (without its own level of detail), the tetrahedra and "off" keep the grid.
 TEST_F(GpuTest, LevelOfDetailKeepsTheGridWhereTheLightDiffers) {
   Scene flat = tessellationScene(kCases[0]);
   flat.surface.resolution = 17;
@@ -190,8 +190,9 @@ TEST_F(GpuTest, LevelOfDetailKeepsTheGridWhereTheLightDiffers) {
   Scene still = flat;  // waves of zero amplitude are flat water too
   still.surface.waves = {Wave{0.0, 7.0, 10.0, 0.0}};
   EXPECT_EQ(renderGpu(still).stats.volumes, 2u);
-  Scene wavy = flat;
+  Scene wavy = flat;  // waves have their own level of detail (lod_pixels; tests/gpu/level_of_detail_test.cpp)
   wavy.surface.waves = {Wave{1e-4, 7.0, 10.0, 0.0}};
+  wavy.render.lodPixels = 0.0;
   EXPECT_EQ(renderGpu(wavy).stats.volumes, grid);
   Scene tetrahedra = flat;
   tetrahedra.render.decomposition = Decomposition::Tetrahedra;

@@ -252,6 +252,7 @@ const std::map<std::string, BadCase>& badCases() {
       {"not_object.json", {"scene: ", "expected a JSON object"}},
       {"unknown_top_key.json", {"camra: unknown key", ""}},
       {"unknown_level_of_detail.json", {"render.level_of_detail: unknown level of detail \"high\"", "\"auto\" or \"off\""}},
+      {"negative_lod_pixels.json", {"render.lod_pixels: must be in [0, 10000] pixels", "got -1"}},
       {"unknown_nested_key.json", {"camera.fov: unknown key", "fov_y_deg"}},
       {"unknown_wave_key.json", {"surface.waves[1].speed: unknown key", ""}},
       {"duplicate_key.json", {"camera.width: duplicate key", ""}},

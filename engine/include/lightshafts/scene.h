@@ -103,6 +103,11 @@ struct Render {
   Decomposition decomposition = Decomposition::Volumes;
   Quadrature quadrature = Quadrature::ClosedForm;
   LevelOfDetail levelOfDetail = LevelOfDetail::Auto;
+  // Level of detail of waves (render.level_of_detail = auto, the volumes decomposition): a block
+  // of the surface grid becomes one coarser volume where its side, seen from the nearest point of
+  // the light below it, projects to at most this many pixels (a restricted quadtree, fanned at
+  // T-vertices, flux-conserving; docs/architecture.md). 0 draws every cell of the grid.
+  double lodPixels = 16.0;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
   // Tetrahedra: split a volume along its rays where the rays' spread over a piece exceeds this x
   // triangle size, or where its cross-section changes by more than this fraction; Volumes: the same

@@ -59,6 +59,9 @@ VkBuffer bufferAt(const FrameResources& res, uint32_t binding) {
     case gpu::kBindingCounts: return res.counts;
     case gpu::kBindingVertices: return res.vertices;
     case gpu::kBindingCounters: return res.counters;
+    case gpu::kBindingLodVolumes: return res.lodVolumes;
+    case gpu::kBindingLodBlocks: return res.lodBlocks;
+    case gpu::kBindingLodScale: return res.lodScale;
     default: return VK_NULL_HANDLE;
   }
 }

@@ -27,6 +27,9 @@ struct FrameResources {
   VkBuffer counts = VK_NULL_HANDLE;    // kBindingCounts
   VkBuffer vertices = VK_NULL_HANDLE;  // kBindingVertices
   VkBuffer counters = VK_NULL_HANDLE;  // kBindingCounters (per slot)
+  VkBuffer lodVolumes = VK_NULL_HANDLE;  // kBindingLodVolumes (per slot)
+  VkBuffer lodBlocks = VK_NULL_HANDLE;   // kBindingLodBlocks (per slot)
+  VkBuffer lodScale = VK_NULL_HANDLE;    // kBindingLodScale
   uint64_t version = 0;
   VkDescriptorImageInfo depth{};       // kBindingDepth: the host's depth or the placeholder
 };

@@ -26,6 +26,7 @@ constexpr BindingUse kBindings[] = {
     {gpu::kBindingCounts, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kStages},
     {gpu::kBindingVertices, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kStages},
     {gpu::kBindingCounters, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kStages},
+    {gpu::kBindingLodVolumes, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kStages},
 };
 constexpr VkPushConstantRange kBatchRange{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::BatchPush)};
 }  // namespace

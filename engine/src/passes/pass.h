@@ -25,8 +25,10 @@ struct FrameBuffers {  // what a frame's passes read and write (owned by the ren
   VkBuffer counts = VK_NULL_HANDLE;
   VkBuffer vertices = VK_NULL_HANDLE;
   VkBuffer counters = VK_NULL_HANDLE;
+  VkBuffer lodScale = VK_NULL_HANDLE;
   uint32_t gridVertices = 0;
-  uint32_t volumes = 0;
+  uint32_t volumes = 0;     // drawn: the grid's 2 (N-1)^2, or the level of detail's
+  uint32_t lodBlocks = 0;   // coarse blocks of the level of detail (their flux scales)
 };
 
 }  // namespace lightshafts::passes

@@ -1,5 +1,7 @@
-// Surface pass (compute): grid heights, analytic normals, refraction vectors, Fresnel T, flux.
-// Reads: FrameUniforms. Writes: surface buffer (SurfaceVertexGpu[N*N]).
+// Surface pass (compute): grid heights, analytic normals, refraction vectors, Fresnel T, flux; then,
+// where the level of detail has coarse blocks, their flux scales (lod_flux.comp).
+// Reads: FrameUniforms, the level of detail's blocks and volumes. Writes: surface buffer
+// (SurfaceVertexGpu[N*N]), the blocks' flux scales.
 #pragma once
 
 #include "passes/pass.h"
@@ -16,6 +18,7 @@ class SurfacePass {
   PassContext ctx_;
   PassBindings bindings_;
   gpu::OwnedPipeline pipeline_;
+  gpu::OwnedPipeline lodFlux_;
 };
 
 }  // namespace lightshafts::passes

@@ -126,6 +126,7 @@ OJson renderJson(const Render& r) {
   render["decomposition"] = enumName(r.decomposition, "render.decomposition");
   render["quadrature"] = enumName(r.quadrature, "render.quadrature");
   render["level_of_detail"] = enumName(r.levelOfDetail, "render.level_of_detail");
+  render["lod_pixels"] = r.lodPixels;
   render["split_foci"] = r.splitFoci;
   render["shape_tolerance"] = r.shapeTolerance;
   render["focus_tolerance"] = r.focusTolerance;

@@ -1,0 +1,93 @@
+#include "frame/surface_lod_buffers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <utility>
+
+#include "lightshafts/surface.h"
+
+namespace lightshafts::frame {
+
+namespace {
+constexpr VkBufferUsageFlags kUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+// render.lod_pixels counts pixels of the image, or of a 480-line image where the image is
+// smaller: a thumbnail draws the volumes of the standard frame, so its light is the big image's
+// (a 48 x 32 image of steep waves lost 14 % of its mean at 16 of its own pixels).
+constexpr double kLodMinLines = 480.0;
+
+lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
+  const SurfaceModel model(scene);
+  lod::GridLodInput in;
+  in.n = scene.surface.resolution;
+  in.size = scene.surface.size;
+  in.centerX = scene.surface.center[0];
+  in.centerY = scene.surface.center[1];
+  in.maxWaveHeight = model.maxHeight();
+  in.eye = scene.camera.position;
+  in.refraction = refractSunlight({0, 0, 1}, model.toSun(), scene.water.ior).direction;
+  in.pixelsPerRadian = std::max(double(height), kLodMinLines) / (2.0 * std::tan(0.5 * scene.camera.fovYDeg * kPi / 180.0));
+  in.maxCellPixels = scene.render.lodPixels;
+  return in;
+}
+
+bool sameInput(const lod::GridLodInput& a, const lod::GridLodInput& b) {
+  return a.n == b.n && a.size == b.size && a.centerX == b.centerX && a.centerY == b.centerY && a.maxWaveHeight == b.maxWaveHeight &&
+         a.eye == b.eye && a.refraction == b.refraction && a.pixelsPerRadian == b.pixelsPerRadian && a.maxCellPixels == b.maxCellPixels;
+}
+
+// Grows `buf` to hold `bytes` (the slot is idle: the old buffer can go now); true if replaced.
+bool fit(const gpu::DeviceRef& dev, gpu::Buffer& buf, VkDeviceSize bytes, const char* name) {
+  if (buf && buf.size() >= bytes) return false;
+  VkDeviceSize size = buf ? buf.size() : 16;
+  while (size < bytes) size *= 2;
+  buf = gpu::Buffer(dev, size, kUsage, gpu::MemoryKind::HostVisible, name);
+  return true;
+}
+}  // namespace
+
+SurfaceLodBuffers::SurfaceLodBuffers(const gpu::DeviceRef& dev, uint32_t slots) : dev_(dev), slots_(slots) {
+  for (Slot& s : slots_) {  // bound even when unused: one element each
+    fit(dev_, s.volumes, sizeof(gpu::LodVolumeGpu), "lod volumes");
+    fit(dev_, s.blocks, sizeof(gpu::LodBlockGpu), "lod blocks");
+  }
+  scale_ = std::make_shared<gpu::Buffer>(dev_, sizeof(float), kUsage, gpu::MemoryKind::DeviceLocal, "lod flux scales");
+}
+
+FrameLod SurfaceLodBuffers::prepare(const Scene& scene, bool enabled, uint32_t slotIndex, uint32_t height, uint64_t sceneVersion,
+                                    const Retire& retire) {
+  FrameLod out;
+  const uint32_t n = scene.surface.resolution;
+  out.volumes = 2 * (n - 1) * (n - 1);
+  if (!enabled) return out;
+  const lod::GridLodInput in = lodInput(scene, height);
+  if (sceneVersion != sceneVersion_ || !sameInput(in, input_)) {
+    lod_ = lod::buildGridLod(in);
+    input_ = in;
+    sceneVersion_ = sceneVersion;
+    ++stamp_;
+  }
+  if (lod_.empty()) return out;
+  Slot& slot = slots_[slotIndex];
+  out.replaced |= fit(dev_, slot.volumes, lod_.volumes.size() * sizeof(gpu::LodVolumeGpu), "lod volumes");
+  out.replaced |= fit(dev_, slot.blocks, std::max<size_t>(lod_.blocks.size(), 1) * sizeof(gpu::LodBlockGpu), "lod blocks");
+  if (out.replaced || slot.stamp != stamp_) {
+    std::memcpy(slot.volumes.mapped(), lod_.volumes.data(), lod_.volumes.size() * sizeof(gpu::LodVolumeGpu));
+    std::memcpy(slot.blocks.mapped(), lod_.blocks.data(), lod_.blocks.size() * sizeof(gpu::LodBlockGpu));
+    slot.stamp = stamp_;
+  }
+  const VkDeviceSize scaleBytes = std::max<size_t>(lod_.blocks.size(), 1) * sizeof(float);
+  if (scale_->size() < scaleBytes) {  // earlier frames may still read the old one
+    VkDeviceSize size = scale_->size();
+    while (size < scaleBytes) size *= 2;
+    retire(std::exchange(scale_, std::make_shared<gpu::Buffer>(dev_, size, kUsage, gpu::MemoryKind::DeviceLocal, "lod flux scales")));
+    out.replaced = true;
+  }
+  out.indexed = true;
+  out.volumes = uint32_t(lod_.volumes.size());
+  out.blocks = uint32_t(lod_.blocks.size());
+  out.maxLevel = lod_.maxLevel;
+  return out;
+}
+
+}  // namespace lightshafts::frame
