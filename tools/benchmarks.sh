@@ -7,7 +7,7 @@
 # docs/data without measuring. PYTHON: the python3 with matplotlib (default python3).
 set -euo pipefail
 build=${1:-build}; out=${2:-bench-results}
-steps=${STEPS:-"paper scaling pareto batches figures"}
+steps=${STEPS:-"paper scaling pareto lod lodpaper batches figures"}
 mkdir -p "$out" "$out/ref-cache"
 b="$build/bin/lightshafts-bench"
 plot() { "${PYTHON:-python3}" tools/plot.py "$@"; }
@@ -27,6 +27,15 @@ for step in $steps; do
       --sweep shape_tolerance=0.5,100 --sweep quadrature=closed_form,gauss2 --warmup 1 --reps 2 \
       --accuracy --reference-grid 256 --reference-cache "$out/ref-cache" --json "$out/pareto.json" | tee "$out/pareto.txt"
     cp "$out/pareto.json" docs/data/bench-pareto.json ;;
+  lod)  # what each simplification costs: the level of detail of waves per scene, against full detail and the reference
+    "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16,32,64 --warmup 1 --reps 2 \
+      --crossings --accuracy --reference-cache "$out/ref-cache" --json "$out/lod.json" | tee "$out/lod.txt"
+    cp "$out/lod.json" docs/data/bench-lod.json ;;
+  lodpaper)  # the paper's frame by level of detail, and the tetrahedra beside it (issue: >= 5x)
+    "$b" --resolution 256 --sweep lod_pixels=0,16,32,64 --warmup 1 --reps 2 --crossings --json "$out/lod-paper.json" \
+      | tee "$out/lod-paper.txt"
+    "$b" --resolution 256 --warmup 1 --reps 2 --compare decomposition=tetrahedra lod_pixels=32 \
+      --json "$out/lod-compare.json" | tee "$out/lod-compare.txt" ;;
   batches)  # the cost of splitting the paper-size frame into more batches (interleaved A/B)
     "$b" --resolution 256 --warmup 1 --reps 3 --compare vertex_budget=128 vertex_budget=32 \
       --json "$out/batches.json" | tee "$out/batches.txt" ;;
@@ -37,8 +46,10 @@ for step in $steps; do
       --title "GPU time against the image size (default scene, 128² grid)"
     plot pareto docs/data/bench-pareto.json docs/images/bench-pareto.png \
       --title "Error against frame time (240 × 180, reference on a 256² grid)"
+    plot pareto docs/data/bench-lod.json docs/images/bench-lod-pareto.png --against first \
+      --title "Level of detail of waves: error against full detail and frame time (320 × 240; labels: lod_pixels)"
     plot paper-table docs/data/paper-table.tsv docs/images/paper-table.png \
       --title "The conventional method (K slabs) against the proposed method (default scene, 256² grid)" ;;
-  *) echo "unknown step $step (paper, scaling, pareto, batches, figures)" >&2; exit 2 ;;
+  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, batches, figures)" >&2; exit 2 ;;
   esac
 done

@@ -2,7 +2,10 @@
 """Draws the figures of docs/images with matplotlib (Debian: python3-matplotlib).
 
   tools/plot.py scaling BENCH.json OUT.png [--title T]     median GPU times against grid N or pixels
-  tools/plot.py pareto BENCH.json OUT.png [--title T]      relative RMSE against frame time, Pareto front
+  tools/plot.py pareto BENCH.json OUT.png [--title T] [--against reference|first]
+                                                           relative RMSE against frame time, Pareto front
+                                                           (first: against each scene's first configuration,
+                                                           e.g. full detail before a lod_pixels sweep)
   tools/plot.py paper-table TABLE.tsv OUT.png [--title T]  error and frame time against slabs K
 
 BENCH.json is what `lightshafts-bench --json` writes (Google Benchmark's JSON): `scaling` draws the
@@ -133,18 +136,34 @@ def configurations(doc):
     return out
 
 
-def plot_pareto(doc, title):
+def front_of(points):
+    """The (time, error) points that no other point beats in both."""
+    return [(t, e) for t, e in points if not any(ot <= t and oe <= e and (ot, oe) != (t, e) for ot, oe in points)]
+
+
+def plot_pareto(doc, title, against="reference"):
     # The shader=trivial / count variants time the geometry without the method's image: no error point.
     rows = [(n, r) for n, r in configurations(doc)
             if "relative_rmse" in r and "/shader:trivial" not in n and "/shader:count" not in n]
     if not rows:
         fail("no relative_rmse counters in the file: run lightshafts-bench with --accuracy")
+    key = "relative_rmse" if against == "reference" else "relative_rmse_vs_first"
+    if any(key not in r for _, r in rows):
+        fail(f"no {key} counters in the file: rerun lightshafts-bench --accuracy")
     presets = list(dict.fromkeys(n.split("/")[0] for n, _ in rows))
     fig, ax = plt.subplots(figsize=(8.5, 5.8))
     for i, preset in enumerate(presets):
         colour = f"C{i}"
-        points = [(r["real_time"], max(r["relative_rmse"], 1e-6), r.get("pareto", 0) >= 0.5)
-                  for n, r in rows if n.split("/")[0] == preset]
+        mine = [(n, r) for n, r in rows if n.split("/")[0] == preset]
+        if against == "reference":
+            points = [(r["real_time"], max(r[key], 1e-6), r.get("pareto", 0) >= 0.5) for _, r in mine]
+        else:  # against the preset's first configuration (full detail): its own point has no error
+            raw = [(r["real_time"], max(r[key], 1e-6)) for _, r in mine]
+            front = set(front_of(raw))
+            points = [(t, e, (t, e) in front) for t, e in raw]
+            for (n, _), (t, e) in zip(mine, raw):
+                ax.annotate(n.split("/", 1)[1].split("/iterations")[0].replace("lod_pixels:", "") if "/" in n else "",
+                            (t, e), fontsize=7, color=colour, xytext=(3, 3), textcoords="offset points")
         front = sorted((t, e) for t, e, on in points if on)
         others = [(t, e) for t, e, on in points if not on]
         if others:
@@ -153,7 +172,8 @@ def plot_pareto(doc, title):
             ax.plot(*zip(*front), "o-", color=colour, label=f"{preset}: Pareto front")
     log_axes(ax)
     ax.set_xlabel("median GPU frame time [ms]")
-    ax.set_ylabel("relative RMSE against the CPU reference")
+    ax.set_ylabel("relative RMSE against the CPU reference" if against == "reference"
+                  else "relative RMSE against full detail (each scene's first configuration; 1e-6: itself)")
     ax.set_title(device_line(doc), fontsize=9)
     handles, _ = ax.get_legend_handles_labels()
     handles.append(Line2D([], [], linestyle="none", marker="o", markerfacecolor="none", markeredgecolor="grey",
@@ -206,11 +226,13 @@ def main():
     parser.add_argument("input", help="lightshafts-bench --json file (scaling, pareto) or table.tsv (paper-table)")
     parser.add_argument("output", help="the PNG to write")
     parser.add_argument("--title", help="the figure's title (default: what it shows)")
+    parser.add_argument("--against", choices=["reference", "first"], default="reference",
+                        help="pareto: the error against the CPU reference, or against each scene's first configuration")
     a = parser.parse_args()
     if a.kind == "paper-table":
         fig = plot_paper_table(*read_table(a.input), a.title)
     else:
-        fig = (plot_scaling if a.kind == "scaling" else plot_pareto)(read_json(a.input), a.title)
+        fig = plot_scaling(read_json(a.input), a.title) if a.kind == "scaling" else plot_pareto(read_json(a.input), a.title, a.against)
     fig.tight_layout()
     try:
         fig.savefig(a.output, dpi=100)

@@ -57,6 +57,7 @@ benchmark::UserCounters countersOf(const Result& r, const Sample& s) {
   if (r.relativeRmse) {
     c["relative_rmse"] = *r.relativeRmse;
     c["mean_over_reference"] = r.meanRatio.value_or(0.0);
+    c["relative_rmse_vs_first"] = r.rmseVsFirst.value_or(0.0);
     c["pareto"] = r.pareto ? 1 : 0;
   }
   return c;

@@ -285,6 +285,7 @@ int runSweep(const Options& o, const std::vector<Job>& jobs, char* argv0) {
   std::map<std::string, uint32_t> refGrid = referenceGrids(o, jobs);
   const bool tty = !o.render.quiet;
   std::vector<BenchResult> results;
+  std::map<std::string, ImageRgb> firstImage;  // per preset: its first configuration's image (--accuracy)
   for (size_t n = 0; n < jobs.size(); ++n) {
     Bench b(jobs[n], contexts);
     for (int i = 0; i < o.warmup; ++i) b.frame(false);
@@ -296,7 +297,11 @@ int runSweep(const Options& o, const std::vector<Job>& jobs, char* argv0) {
     }
     if (tty) std::fprintf(stderr, "\n");
     contexts.checkValidation();
-    if (o.accuracy) measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+    if (o.accuracy) {
+      measureError(b.result, b.lastImage, refs.get(b.job.scene, refGrid[b.job.config.preset]), o.threshold);
+      const auto first = firstImage.try_emplace(b.job.config.preset, b.lastImage).first;
+      b.result.rmseVsFirst = tools::compareImages(b.lastImage, first->second, o.threshold).relativeRmse;
+    }
     if (o.crossings) b.countCrossings();
     contexts.checkValidation();
     results.push_back(std::move(b.result));

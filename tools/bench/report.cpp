@@ -118,7 +118,7 @@ std::vector<Fit> fitScaling(const std::vector<Result>& results) {
 void printTable(const std::vector<Result>& results, bool accuracy) {
   std::printf("\n%-34s %22s %9s %9s %9s %9s %6s %9s %9s %7s %9s %3s %11s", "configuration", "GPU frame ms med [min-max]", "surface",
               "decomp", "raster", "compos.", "sum/fr", "wall", "record", "kept", "triangles", "bat", "fragments");
-  if (accuracy) std::printf(" %9s %7s %s", "rel.RMSE", "mean/ref", "pareto");
+  if (accuracy) std::printf(" %9s %7s %9s %s", "rel.RMSE", "mean/ref", "vs first", "pareto");
   std::printf("\n");
   for (const Result& r : results) {
     const Stat f = r.stat(4);
@@ -132,13 +132,15 @@ void printTable(const std::vector<Result>& results, bool accuracy) {
                 r.stat(6).median, r.counters.volumesKept, r.counters.triangles, r.counters.batches,
                 r.counters.statistics ? std::to_string(r.counters.fragments).c_str() : "n/a");
     if (accuracy) {
-      if (r.relativeRmse) std::printf(" %9.4f %7.4f %s", *r.relativeRmse, r.meanRatio.value_or(0.0), r.pareto ? "*" : "");
+      if (r.relativeRmse)
+        std::printf(" %9.4f %7.4f %9.4f %s", *r.relativeRmse, r.meanRatio.value_or(0.0), r.rmseVsFirst.value_or(0.0), r.pareto ? "*" : "");
       else std::printf(" %9s", "-");
     }
     std::printf("\n");
   }
   std::printf("(medians over the timed frames; sum/fr = (surface+decomp+raster+composite) / frame; wall = CPU time\n"
-              " around submit+wait; record = CPU time in Renderer::record)\n");
+              " around submit+wait; record = CPU time in Renderer::record%s)\n",
+              accuracy ? "; rel.RMSE, mean/ref: against the CPU reference; vs first: relative RMSE against the preset's first configuration" : "");
   bool anyCrossings = false;
   for (const Result& r : results) anyCrossings = anyCrossings || r.counters.pixels > 0;
   if (!anyCrossings) return;

@@ -43,6 +43,9 @@ struct Result {
   Counters counters;
   std::optional<double> relativeRmse;  // against the reference (--accuracy)
   std::optional<double> meanRatio;     // image mean / reference image mean
+  // --accuracy: against the first configuration of the same preset in the run (put the full
+  // detail first, e.g. --sweep lod_pixels=0,8,16: the error each simplification adds)
+  std::optional<double> rmseVsFirst;
   bool pareto = false;
   Stat stat(size_t quantityIndex) const;
 };

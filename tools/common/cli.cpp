@@ -20,8 +20,12 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
   app.add_option("--decomposition", opt.decomposition,
                  "Proposed method's volume decomposition: volumes (the paper's, default) | tetrahedra (2002)");
   app.add_option("--level-of-detail", opt.levelOfDetail,
-                 "Proposed method, volumes: auto (fewer, larger volumes where the light is the same: flat water on cells of 10 extinction lengths; "
-                 "default) | off (every volume of the grid) (overrides render.level_of_detail)");
+                 "Proposed method, volumes: auto (fewer, larger volumes: flat water on cells of 10 extinction lengths, waves by "
+                 "--lod-pixels; default) | off (every volume of the grid) (overrides render.level_of_detail)");
+  app.add_option("--lod-pixels", opt.lodPixels,
+                 "Level of detail of waves: grid blocks whose side projects to at most this many pixels become one coarser volume "
+                 "(0: every cell; overrides render.lod_pixels)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
   app.add_option("--shape-tolerance", opt.shapeTolerance, "Proposed method: split pieces where the rays spread by more than this x triangle size (render.shape_tolerance)");
@@ -74,6 +78,7 @@ void applyOverrides(const RenderOptions& opt, Scene& s) {
   if (opt.segments) s.render.segments = *opt.segments;
   if (opt.slabs) s.render.slabs = *opt.slabs;
   if (opt.shapeTolerance) s.render.shapeTolerance = *opt.shapeTolerance;
+  if (opt.lodPixels) s.render.lodPixels = *opt.lodPixels;
   if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
   if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
   if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);
