@@ -27,11 +27,17 @@ float surfaceHit(vec3 e, vec3 v, float maxL) {
     if (v.z < 0.0) hi = min(maxL, (-amp - e.z) / v.z);
   }
   if (lo > hi) return -1.0;
-  const int kSteps = 96;
+  // Steps of at most 1/16 of the shortest wavelength across the water (between 8 and 96): the
+  // height field cannot rise and fall back between two samples; a steep ray crosses the band of
+  // the crests in a few.
+  float kMax = 0.0;
+  for (uint i = 0u; i < frame.waveCount; ++i) kMax = max(kMax, wave(i).k);
+  float across = (hi - lo) * length(v.xy) * kMax / (2.0 * kPi);
+  int steps = int(clamp(ceil(16.0 * across), 8.0, 96.0));
   float prev = lo;
   if (surfaceGap(e, v, lo) >= 0.0) return lo;
-  for (int i = 1; i <= kSteps; ++i) {
-    float l = mix(lo, hi, float(i) / float(kSteps));
+  for (int i = 1; i <= steps; ++i) {
+    float l = mix(lo, hi, float(i) / float(steps));
     if (surfaceGap(e, v, l) >= 0.0) {
       float a = prev, b = l;
       for (int k = 0; k < 24; ++k) {
