@@ -80,8 +80,12 @@ TEST(SurfaceLod, NeighbouringLeavesDifferByAtMostOneLevel) {
     for (uint32_t j = 0; j < cells; ++j)
       for (uint32_t i = 0; i < cells; ++i) {
         coarsest = std::max<int>(coarsest, L[j * cells + i]);
-        if (i + 1 < cells) ASSERT_LE(std::abs(int(L[j * cells + i]) - int(L[j * cells + i + 1])), 1) << i << "," << j;
-        if (j + 1 < cells) ASSERT_LE(std::abs(int(L[j * cells + i]) - int(L[(j + 1) * cells + i])), 1) << i << "," << j;
+        if (i + 1 < cells) {
+          ASSERT_LE(std::abs(int(L[j * cells + i]) - int(L[j * cells + i + 1])), 1) << i << "," << j;
+        }
+        if (j + 1 < cells) {
+          ASSERT_LE(std::abs(int(L[j * cells + i]) - int(L[(j + 1) * cells + i])), 1) << i << "," << j;
+        }
       }
     EXPECT_GE(coarsest, 3) << "a far view coarsens the far side";
   }
