@@ -55,13 +55,17 @@ void main() {
   vec3 d = pixelRay(gl_FragCoord.xy);
   vec3 v = normalize(d);
   vec3 e = frame.eye;
-  float maxL = min(frame.maxDistance, hostViewDepth(gl_FragCoord.xy) * length(d));  // host geometry ends the ray
+  // Host geometry and the floor end the ray.
+  float floorL = floorViewDepth(d) * length(d);
+  float maxL = min(min(frame.maxDistance, hostViewDepth(gl_FragCoord.xy) * length(d)), floorL);
   vec3 c = frame.extinction, b = frame.scattering;
   float hit = kHasSurfaceTerm ? surfaceHit(e, v, maxL) : -1.0;
   float L = hit >= 0.0 ? hit : maxL;
   vec3 radiance = vec3(0.0);
   if (kHasAmbient) {
     for (int k = 0; k < 3; ++k) radiance[k] = b[k] * frame.ambient[k] * L * phi0(c[k] * L);
+    // The floor under the deep water's ambient radiance b A / c from every direction (Lambertian).
+    if (hit < 0.0 && L == floorL) radiance += frame.floorAlbedo * (b * frame.ambient / c) * exp(-c * L);
   }
   if (kHasSurfaceTerm && hit >= 0.0) {
     vec3 q = e + hit * v;

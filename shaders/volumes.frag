@@ -277,16 +277,28 @@ void main() {
     lOut = gOut2L;
     cOut = gOut2C;
   }
-  // The ray ends at the max render distance or at the host's geometry (lambda is the view depth).
-  float lend = min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy));
+  // The ray ends at the max render distance, at the host's geometry or on the floor (lambda is the
+  // view depth). Where the floor ends it inside this piece, the piece's beam lights the floor there.
+  float lfloor = floorViewDepth(gDir);
+  float lend = min(min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy)), lfloor);
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
   vec3 radiance = vec3(0.0);
   if (crossed && kShading == kShadingFull) {
+    bool onFloor = false;
     if (lOut > lend) {
       cOut = coordsOnRay(lend, mix(cIn, cOut, (lend - lIn) / (lOut - lIn)));
       lOut = lend;
+      onFloor = lend == lfloor;
     }
     radiance = integrateSegment(lIn, cIn, lOut, cOut);
+    if (onFloor) {  // the floor shows the beam's irradiance directly: converge its coordinates there
+      vec3 C = cOut;
+      if (!gAffine) {
+        invertVolumePoint(gA, gT, lOut * gDir, C, kFloorNewtonSteps);
+        if (!plausible(C, kCoordsTolerance)) C = cOut;
+      }
+      radiance += floorRadianceAt(C, lOut);
+    }
   }
   if (kShading == kShadingCount) {
     outColor = vec4(crossed ? 1.0 : 0.0, 1.0, 0.0, 0.0);

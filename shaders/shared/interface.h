@@ -91,6 +91,12 @@ LIGHTSHAFTS_CONST float kFocusMargin = 1.0e-3;
 LIGHTSHAFTS_CONST float kCoordsTolerance = 1.0e-2;
 // volume.glsl: floor of the sun's-disc regulariser eps (the caustic's flux ratio stays finite at s = 0).
 LIGHTSHAFTS_CONST float kFocusEpsMin = 1.0e-8;
+// volume_range.glsl: a volume's rays end this fraction (and this many metres) beyond the s where
+// all of them are below the floor, so that the floor ends the view rays inside the piece.
+LIGHTSHAFTS_CONST float kFloorTrimGuard = 1.0e-2;
+// volumes.frag: Newton steps for the volume coordinates of the floor point a ray ends on (the floor
+// shows the irradiance there directly; the segment's nodes take two).
+LIGHTSHAFTS_CONST int kFloorNewtonSteps = 6;
 // composite.frag: the surface search's upper end is pushed this far [m] past the highest crest.
 LIGHTSHAFTS_CONST float kSurfaceSearchSlack = 1.0e-4;
 
@@ -158,6 +164,7 @@ struct FrameUniforms {
   // Level of detail of waves (engine/src/lod/surface_lod.h): 1 = volume v's corners are
   // LodVolumeGpu[v] (volumeCount of them), 0 = the grid's two triangles per cell; coarse blocks.
   uint lodIndexed;     uint lodBlocks;          uint lodPad0;         uint lodPad1;
+  vec3 floorAlbedo;    float floorDepth;        // the floor z = -floorDepth (0: none) and its albedo (rgb)
   // One wave each (docs/conventions.md: height A cos(k (x cos d + y sin d) - phase)): (A [m],
   // wave number k [rad/m], direction d [rad], phase incl. omega t, reduced to [-pi, pi] [rad]).
   // A vec4, not a struct of four floats: lavapipe loads a struct member by member, and the
@@ -235,7 +242,7 @@ struct ConventionalVertexGpu {
 
 #ifdef __cplusplus
 static_assert(sizeof(ConventionalVertexGpu) == 32);
-static_assert(sizeof(FrameUniforms) == 16 * 16 + 16 * kMaxWaves);
+static_assert(sizeof(FrameUniforms) == 16 * 17 + 16 * kMaxWaves);
 // std430 offsets of FrameUniforms (a vec3 starts a 16-byte slot; the scalar after it fills it).
 static_assert(offsetof(FrameUniforms, tanHalfFovX) == 12 && offsetof(FrameUniforms, right) == 16);
 static_assert(offsetof(FrameUniforms, maxDistance) == 44 && offsetof(FrameUniforms, nearPlane) == 60);
@@ -246,7 +253,7 @@ static_assert(offsetof(FrameUniforms, viewport) == 160 && offsetof(FrameUniforms
 static_assert(offsetof(FrameUniforms, surfaceSize) == 176 && offsetof(FrameUniforms, gridN) == 192);
 static_assert(offsetof(FrameUniforms, minPieces) == 208 && offsetof(FrameUniforms, shapeTolerance) == 224);
 static_assert(offsetof(FrameUniforms, depthB) == 236 && offsetof(FrameUniforms, lodIndexed) == 240);
-static_assert(offsetof(FrameUniforms, waves) == 256);
+static_assert(offsetof(FrameUniforms, floorDepth) == 268 && offsetof(FrameUniforms, waves) == 272);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
 static_assert(sizeof(HullVertexGpu) == 32);

@@ -32,24 +32,45 @@ void loadVolume(uint volume) {
   gEpsScale = kPi * alpha * alpha / (0.5 * c0);  // eps = min(gEpsScale s^2, kFocusEpsMax)
 }
 
-// Non-attenuated in-scatter G (per channel) and optical depth a at volume coordinates C = (w1, w2, s)
-// on the view ray at parameter lambda.
-void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
+// The beam at volume coordinates C = (w1, w2, s): its unit direction th, its irradiance across the
+// beam per unit E_sun before attenuation (f / D, the flux ratio with the sun's-disc regulariser),
+// and the path length s |t| it has run in the water.
+void beamAt(vec3 C, out vec3 th, out float irradiance, out float path) {
   vec3 w = max(vec3(1.0 - C.x - C.y, C.x, C.y), vec3(0.0));
   w /= (w.x + w.y + w.z);
   float s = max(C.z, 0.0);
   vec3 tw = w.x * gT0 + w.y * gT1 + w.z * gT2;
   float tl = length(tw);
-  vec3 th = tw / tl;
+  th = tw / tl;
   vec3 cs = cross(gE1 + s * (gT1 - gT0), gE2 + s * (gT2 - gT0));
   float D = abs(dot(cs, th)) * gInvC0;
   float eps = max(min(gEpsScale * s * s, kFocusEpsMax), kFocusEpsMin);
   float D2 = D * D, e2 = eps * eps;
   float Deff = sqrt(sqrt(D2 * D2 + e2 * e2));
-  float f = dot(w, gF);
+  irradiance = dot(w, gF) / Deff;
+  path = s * tl;
+}
+
+// Non-attenuated in-scatter G (per channel) and optical depth a at volume coordinates C = (w1, w2, s)
+// on the view ray at parameter lambda.
+void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
+  vec3 th;
+  float irradiance, path;
+  beamAt(C, th, irradiance, path);
   float p = phaseFunction(-dot(th, gView), kPhase, frame.hgG);
-  G = frame.sunIrradiance * frame.scattering * (p * f / Deff);
-  a = frame.extinction * (s * tl + lambda * gRayScale);
+  G = frame.sunIrradiance * frame.scattering * (p * irradiance);
+  a = frame.extinction * (path + lambda * gRayScale);
+}
+
+// The floor (frame.floorDepth > 0) where the view ray ends on it at parameter lambda, inside this
+// volume at C: its Lambertian radiance from this beam, (albedo / pi) E_perp max(0, -n.t) with
+// n = +z, attenuated along the beam and back along the view ray (docs/conventions.md, "Receivers").
+vec3 floorRadianceAt(vec3 C, float lambda) {
+  vec3 th;
+  float irradiance, path;
+  beamAt(C, th, irradiance, path);
+  vec3 a = frame.extinction * (path + lambda * gRayScale);
+  return frame.floorAlbedo * (1.0 / kPi) * frame.sunIrradiance * (irradiance * max(0.0, -th.z)) * exp(-a);
 }
 
 #endif

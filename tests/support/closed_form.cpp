@@ -110,6 +110,12 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
     reachesSurface = lSurf <= maxDist;
     len = std::min(lSurf, maxDist);
   }
+  bool reachesFloor = false;
+  if (scene.floor && v[2] < 0.0) {
+    const double lFloor = (scene.floor->depth - de) / -v[2];
+    reachesFloor = lFloor < len;
+    len = std::min(lFloor, len);
+  }
   out.rayLength = len;
 
   Rgb c{};
@@ -138,6 +144,14 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
     }
   }
 
+  // The floor's ambient light: the deep water's radiance b A / c from every direction, Lambertian.
+  if (reachesFloor) {
+    for (int k = 0; k < 3; ++k) {
+      const double b = water.scattering[k];
+      out.floor[k] = b == 0.0 ? 0.0 : scene.floor->albedo[k] * b * water.ambient[k] / c[k] * std::exp(-c[k] * len);
+    }
+  }
+
   // Shafts. Sun direction; cos of the zenith as sin(90 deg - zenith) so that 90 deg gives exactly 0.
   const double cosSun = std::sin(radians(90.0 - scene.sun.zenithDeg));
   const double sinSun = std::cos(radians(90.0 - scene.sun.zenithDeg));
@@ -149,6 +163,21 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
   const double cosT = std::sqrt(std::max(0.0, 1.0 - sinT * sinT));
   const Vec3 t{-eta * omega[0], -eta * omega[1], -cosT};  // refracted sun, travelling down
   const double trans = fresnelT(1.0, nw, cosSun, cosT);
+
+  const double cMin = std::min({c[0], c[1], c[2]});
+  const double sCut = cMin > 0.0 ? std::max(0.0, de) / cosT + std::log(1.0 / scene.render.tolerance) / cMin : 1e300;
+  // The floor's sunlight at y = e + L v: lit where its beam, l_s = D / cos_t long, comes through the
+  // patch within the cut-off; E_perp = E T cos(zenith) / cos_t on the beam, times cos_t on the floor.
+  if (reachesFloor) {
+    const double ls = scene.floor->depth / cosT;
+    bool lit = ls <= sCut;
+    for (int axis = 0; axis < 2; ++axis) {
+      const double p = e[axis] + len * v[axis] - ls * t[axis];
+      lit = lit && std::abs(p - scene.surface.center[axis]) <= 0.5 * scene.surface.size;
+    }
+    for (int k = 0; lit && k < 3; ++k)
+      out.floor[k] += scene.floor->albedo[k] / std::numbers::pi * scene.sun.irradiance[k] * trans * cosSun * std::exp(-c[k] * (ls + len));
+  }
 
   // Lit interval: the back-projection p(l) = x(l) - l_s(l) t onto z = 0 must lie in the patch.
   // With l_s(l) = (d_e - l v_z) / cos_t, p(l) = p0 + l q is affine in l.
@@ -163,11 +192,7 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
     clipLinear(-p0, -q, half - centre, lo, hi);  // p >= centre - size/2
   }
   // Attenuation cut-off on the sun path: l_s(l) = (d_e - l v_z) / cos_t <= s_cut.
-  const double cMin = std::min({c[0], c[1], c[2]});
-  if (cMin > 0.0) {
-    const double sCut = std::max(0.0, de) / cosT + std::log(1.0 / scene.render.tolerance) / cMin;
-    clipLinear(de, -v[2], sCut * cosT, lo, hi);
-  }
+  if (cMin > 0.0) clipLinear(de, -v[2], sCut * cosT, lo, hi);
   if (!(hi > lo)) return out;
   out.litBegin = lo;
   out.litEnd = hi;
@@ -195,8 +220,8 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
 }  // namespace
 
 Rgb ClosedFormTerms::total() const {
-  return {shafts[0] + ambient[0] + surface[0], shafts[1] + ambient[1] + surface[1],
-          shafts[2] + ambient[2] + surface[2]};
+  return {shafts[0] + ambient[0] + surface[0] + floor[0], shafts[1] + ambient[1] + surface[1] + floor[1],
+          shafts[2] + ambient[2] + surface[2] + floor[2]};
 }
 
 double phi(double x) {

@@ -19,10 +19,12 @@ struct ClosedFormTerms {
   Rgb shafts{};   // in-scattered sunlight over the lit part of the ray
   Rgb ambient{};  // b A (1 - e^{-cL}) / c
   Rgb surface{};  // I_Q e^{-cL}; 0 unless the ray meets the surface within max_distance
+  Rgb floor{};    // where the ray ends on scene.floor: (albedo/pi) E T cos(zenith) e^{-c (D/cos_t + L)} where
+                  // lit through the patch, plus albedo b A / c e^{-cL}
   Rgb total() const;
 
   // Diagnostics (distances from the eye along the view ray, metres). `rayLength` is L, the
-  // distance to the ray's end (surface or max_distance). The shafts come from [litBegin, litEnd],
+  // distance to the ray's end (surface, floor or max_distance). The shafts come from [litBegin, litEnd],
   // the part of [0, L] lit through the surface patch and within the attenuation cut-off; it is
   // empty (litBegin == litEnd == 0) when no point of the ray is lit or the sun is down.
   double rayLength = 0.0;

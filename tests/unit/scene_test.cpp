@@ -104,6 +104,12 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
   EXPECT_EQ(a.render.focusTolerance, b.render.focusTolerance);
   EXPECT_EQ(a.render.segments, b.render.segments);
   EXPECT_EQ(a.render.slabs, b.render.slabs);
+  EXPECT_EQ(a.render.lodPixels, b.render.lodPixels);
+  ASSERT_EQ(a.floor.has_value(), b.floor.has_value());
+  if (a.floor) {
+    EXPECT_EQ(a.floor->depth, b.floor->depth);
+    EXPECT_EQ(a.floor->albedo, b.floor->albedo);
+  }
 }
 
 bool startsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
@@ -253,6 +259,11 @@ const std::map<std::string, BadCase>& badCases() {
       {"unknown_top_key.json", {"camra: unknown key", ""}},
       {"unknown_level_of_detail.json", {"render.level_of_detail: unknown level of detail \"high\"", "\"auto\" or \"off\""}},
       {"negative_lod_pixels.json", {"render.lod_pixels: must be in [0, 10000] pixels", "got -1"}},
+      {"floor_above_the_waves.json", {"floor.depth: must be below the lowest possible surface point", "add up to 0.5 m"}},
+      {"floor_albedo_above_one.json", {"floor.albedo: must be in [0, 1] in every channel", "1.5"}},
+      {"floor_above_the_camera.json", {"floor.depth: the camera (z = -20 m) is below the floor", "z = -10 m"}},
+      {"floor_with_tetrahedra.json", {"floor: render.decomposition \"tetrahedra\" draws no floor", "\"volumes\""}},
+      {"floor_unknown_key.json", {"floor.colour: unknown key", ""}},
       {"unknown_nested_key.json", {"camera.fov: unknown key", "fov_y_deg"}},
       {"unknown_wave_key.json", {"surface.waves[1].speed: unknown key", ""}},
       {"duplicate_key.json", {"camera.width: duplicate key", ""}},
@@ -775,6 +786,9 @@ TEST(SceneJson, RoundTripThroughCanonicalJson) {
   awkward.sun.irradiance = {5e-324, 1.7976931348623157e308, 0};
   awkward.surface.waves = {{0, 1e-300, -0.0, 1e300}};
   scenes.emplace_back("awkward doubles", awkward);
+  Scene withFloor = defaultScene();
+  withFloor.floor = Floor{12.5, {0.6, 0.0, 1.0}};
+  scenes.emplace_back("with a floor", withFloor);
 
   for (const auto& [name, s] : scenes) {
     ASSERT_NO_THROW(validateScene(s)) << name;

@@ -16,6 +16,7 @@ const std::vector<Knob>& knobs() {
       {"decomposition", "volumes | tetrahedra", "proposed: one hull per volume piece (the paper's) or the 2002 tetrahedra"},
       {"lod", "auto | off", "proposed, volumes: fewer, larger volumes where they give the same light (flat water: cells of 10 extinction lengths), or the whole grid (render.level_of_detail)"},
       {"lod_pixels", "number >= 0", "proposed, volumes, lod auto, waves: coarsen grid blocks that project to at most this many pixels (0: every cell; render.lod_pixels)"},
+      {"floor", "off | depth [m]", "the sea floor (scene key floor; the scene's albedo, else 0.6, 0.55, 0.45): view rays end on it, its caustics are drawn"},
       {"quadrature", "closed_form | gauss2 | gauss4", "per-fragment integral of the proposed method"},
       {"shape_tolerance", "number > 0", "proposed: split where the rays spread by this x triangle size"},
       {"focus_tolerance", "number > 0", "proposed: split where the cross-section changes by this fraction"},
@@ -143,6 +144,9 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
     if (v == "auto") scene.render.levelOfDetail = LevelOfDetail::Auto;
     else if (v == "off") scene.render.levelOfDetail = LevelOfDetail::Off;
     else bad(k, v, "unknown level of detail");
+  } else if (k == "floor") {
+    if (v == "off") scene.floor.reset();
+    else scene.floor = Floor{number(k, v), scene.floor ? scene.floor->albedo : Floor{}.albedo};
   } else if (k == "lod_pixels") {
     scene.render.lodPixels = number(k, v);
   } else if (k == "quadrature") {

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -75,6 +76,14 @@ struct Sky {
   Rgb radiance{0.0, 0.0, 0.0};  // above-water sky radiance, seen through Snell's window
 };
 
+// The sea floor (docs/scene-format.md, "floor"; docs/conventions.md, "Receivers"): the plane
+// z = -depth, Lambertian. View rays end on it; its radiance is the refracted sunlight arriving
+// through the illumination volumes (the caustics) plus the deep water's ambient light.
+struct Floor {
+  double depth = 12.0;               // [m] > 0, below the lowest possible surface point
+  Rgb albedo{0.6, 0.55, 0.45};       // in [0, 1] per channel
+};
+
 enum class Method { Proposed, Reference, Conventional };
 
 // How the proposed method cuts the illumination volumes for the graphics pass (docs/architecture.md):
@@ -125,6 +134,7 @@ struct Scene {
   Surface surface;
   Sky sky;
   Render render;
+  std::optional<Floor> floor;  // absent: no floor (infinitely deep water)
 };
 
 // The built-in default scene: wavy surface, sun at 30 deg, eye a few metres down looking toward

@@ -70,6 +70,10 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
     u.depthB = float(b);
     u.hostDepth = depth->reversed ? 2u : 1u;
   }
+  if (scene.floor) {
+    u.floorAlbedo = v3(scene.floor->albedo);
+    u.floorDepth = float(scene.floor->depth);
+  }
   for (uint32_t i = 0; i < u.waveCount; ++i) {
     const Wave& w = sf.waves[i];
     const double k = 2.0 * kPi / w.wavelength;

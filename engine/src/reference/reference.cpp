@@ -199,8 +199,20 @@ double phi(double x) {
 struct RayEnd {
   double length = 0;
   bool surface = false;
+  bool floor = false;  // the ray ends on the floor (scene.floor)
   bool underWater = true;
 };
+
+// The floor z = -depth ends the ray where it comes first.
+void endAtFloor(const Scene& sc, const Vec3& e, const Vec3& v, RayEnd& end) {
+  if (!sc.floor || !(v[2] < 0.0)) return;
+  const double l = std::max(-(sc.floor->depth + e[2]) / v[2], 0.0);
+  if (l < end.length) {
+    end.length = l;
+    end.surface = false;
+    end.floor = true;
+  }
+}
 
 // First intersection of e + l v with z = h(x, y) within max_distance: bracketed to |z| <= sum of
 // amplitudes, marched with steps that the Lipschitz bound of z(l) - h(l) proves safe, then bisected.
@@ -301,6 +313,7 @@ class PixelIntegrator {
  private:
   Vec3 viewDirection(uint32_t i, uint32_t j) const;
   void addAmbientAndSurface(const RayEnd& end, RadianceTerms& out) const;
+  void addFloorSunlight(double len, RadianceTerms& out) const;
   void collectPanels(double shaftLen);
   void addChunk(uint32_t chunk, double len);
   Piece chunkPiece(const Volume& v, uint32_t index) const;
@@ -575,6 +588,31 @@ void PixelIntegrator::addAmbientAndSurface(const RayEnd& end, RadianceTerms& out
     const Rgb iq = surfaceRadiance(m_, v_, m_.surface->normal(q[0], q[1]));
     for (int k = 0; k < 3; ++k) out.surface[k] = iq[k] * std::exp(-o.c[k] * len);
   }
+  if (end.floor) {  // Lambertian under the deep water's ambient radiance b A / c from every direction
+    for (int k = 0; k < 3; ++k)
+      out.floor[k] += o.b[k] > 0.0 ? sc.floor->albedo[k] * o.b[k] * sc.water.ambient[k] / o.c[k] * std::exp(-o.c[k] * len) : 0.0;
+  }
+}
+
+// The refracted sunlight on the floor point y = e + len v: every beam through y (every preimage of y
+// in every volume chunk the ray meets: several where volumes overlap past a caustic focus) adds
+// (albedo / pi) E_perp(y) max(0, -t_hat.z), attenuated along the beam and back to the eye.
+void PixelIntegrator::addFloorSunlight(double len, RadianceTerms& out) const {
+  const Optics& o = m_.optics;
+  const Rgb& albedo = m_.scene.floor->albedo;
+  for (const uint32_t c : candidates_) {
+    const Model::Chunk& ch = m_.chunks[c];
+    const Piece pc = chunkPiece(m_.volumes[ch.volume], ch.index);
+    double s[3], w1[3], w2[3];
+    const int n = preimages(pc, len, s, w1, w2);
+    for (int k = 0; k < n; ++k) {
+      const FieldSample f = fieldAt(*pc.volume, w1[k], w2[k], s[k]);
+      if (!(f.irradiance > 0.0)) continue;
+      const double value = f.irradiance * std::max(0.0, -f.tHat[2]) / kPi;
+      const double path = s[k] * f.tLength + len;
+      for (int q = 0; q < 3; ++q) out.floor[q] += albedo[q] * o.eSun[q] * value * std::exp(-o.c[q] * path);
+    }
+  }
 }
 
 // The initial panels of every chunk whose box the ray meets within shaftLen.
@@ -677,16 +715,19 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
   RadianceTerms out;
   e_ = m_.eye;
   v_ = viewDirection(i, j);
-  const RayEnd end = traceSurface(m_, e_, v_);
+  RayEnd end = traceSurface(m_, e_, v_);
   if (!end.underWater) return out;
+  endAtFloor(m_.scene, e_, v_, end);
   addAmbientAndSurface(end, out);
   // The shafts live in the illumination volumes, which begin at the surface *mesh* (the triangle
   // S_k at s = 0), exactly as on the GPU: their integral is cut only by max_distance, and where
   // the analytic surface dips below the mesh the light between the two still counts
-  // (docs/conventions.md). The ambient and surface terms above use the analytic surface.
-  const double shaftLen = m_.scene.render.maxDistance;
+  // (docs/conventions.md). The ambient and surface terms above use the analytic surface. The floor
+  // ends the shafts too.
+  const double shaftLen = end.floor ? end.length : m_.scene.render.maxDistance;
   if (!(end.length > 0.0) || m_.bvh.empty()) return out;
   collectPanels(shaftLen);
+  if (end.floor) addFloorSunlight(end.length, out);
   if (panels_.empty()) return out;
   refine(firstPass(), relTol);
   addShafts(out);
@@ -719,7 +760,7 @@ ReferenceResult renderReference(const Scene& scene, const ReferenceOptions& opti
         for (uint32_t i = 0; i < w; ++i) {
           const RadianceTerms t = integrator.run(i, j, options.relativeTolerance);
           float* px = result.image.at(i, j);
-          for (int k = 0; k < 3; ++k) px[k] = float(t.shafts[k] + t.ambient[k] + t.surface[k]);
+          for (int k = 0; k < 3; ++k) px[k] = float(t.shafts[k] + t.ambient[k] + t.surface[k] + t.floor[k]);
           maxErr = std::max(maxErr, t.errorEstimate);
         }
         rowError[j] = maxErr;

@@ -427,6 +427,14 @@ void parseSky(const Json& j, Sky& s) {
   if (const Json* v = member(j, "radiance")) s.radiance = readRgb(*v, child(path, "radiance"));
 }
 
+void parseFloor(const Json& j, Floor& f) {
+  const std::string path = "floor";
+  expectObject(j, path);
+  checkKeys(j, path, {"depth", "albedo"});
+  if (const Json* v = member(j, "depth")) f.depth = readNumber(*v, child(path, "depth"));
+  if (const Json* v = member(j, "albedo")) f.albedo = readRgb(*v, child(path, "albedo"));
+}
+
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
@@ -510,13 +518,14 @@ Scene parseScene(const std::string& jsonText) {
   try {
     const Json doc = parseDocument(jsonText);
     if (!doc.is_object()) fail("", "expected a JSON object at the top level, got " + describe(doc));
-    checkKeys(doc, "", {"camera", "sun", "water", "surface", "sky", "render"});
+    checkKeys(doc, "", {"camera", "sun", "water", "surface", "sky", "floor", "render"});
     Scene scene;
     if (const Json* v = member(doc, "camera")) parseCamera(*v, scene.camera);
     if (const Json* v = member(doc, "sun")) parseSun(*v, scene.sun);
     if (const Json* v = member(doc, "water")) parseWater(*v, scene.water);
     if (const Json* v = member(doc, "surface")) parseSurface(*v, scene.surface);
     if (const Json* v = member(doc, "sky")) parseSky(*v, scene.sky);
+    if (const Json* v = member(doc, "floor")) parseFloor(*v, scene.floor.emplace());
     if (const Json* v = member(doc, "render")) parseRender(*v, scene.render);
     validateScene(scene);
     return scene;

@@ -291,6 +291,24 @@ void validateSurface(const Surface& sf) {
   checkAtLeast("surface.time", sf.time, 0.0, true, "s");
 }
 
+// The floor lies below every surface point (Σ|A_k| under the mean level) and below the eye.
+void validateFloor(const Floor& f, const Scene& s) {
+  double crest = 0.0;
+  for (const Wave& w : s.surface.waves) crest += w.amplitude;
+  checkInterval("floor.depth", f.depth, 0.0, false, kMaxDistance, true, "m");
+  if (!(f.depth > crest))
+    fail("floor.depth", "must be below the lowest possible surface point (the waves' amplitudes add up to " + fmt(crest) + " m), got " +
+                            fmt(f.depth) + " m");
+  for (const double a : f.albedo)
+    if (!(a >= 0.0 && a <= 1.0)) fail("floor.albedo", "must be in [0, 1] in every channel, got " + fmt(f.albedo));
+  if (!(s.camera.position[2] > -f.depth))
+    fail("floor.depth", "the camera (z = " + fmt(s.camera.position[2]) + " m) is below the floor at z = " + fmt(-f.depth) + " m");
+  for (size_t i = 0; i < s.camera.keyframes.size(); ++i)
+    if (!(s.camera.keyframes[i].position[2] > -f.depth))
+      fail("floor.depth", "camera.keyframes[" + std::to_string(i) + "] (z = " + fmt(s.camera.keyframes[i].position[2]) +
+                              " m) is below the floor at z = " + fmt(-f.depth) + " m");
+}
+
 void validateRender(const Render& r) {
   checkInterval("render.max_distance", r.maxDistance, 0.0, false, kMaxDistance, true, "m");
   checkInterval("render.tolerance", r.tolerance, 1e-30, true, 0.1, true, "");
@@ -315,6 +333,13 @@ void validateScene(const Scene& s) {
   validateWater(s.water);
   validateSurface(s.surface);
   checkRgb("sky.radiance", s.sky.radiance, "W/(m^2 sr)");
+  if (s.floor) {
+    validateFloor(*s.floor, s);
+    // The floor is drawn by the paper's decomposition and the reference (docs/scene-format.md).
+    if (s.render.method == Method::Conventional) fail("floor", "render.method \"conventional\" draws no floor; use \"proposed\" or \"reference\"");
+    if (s.render.method == Method::Proposed && s.render.decomposition == Decomposition::Tetrahedra)
+      fail("floor", "render.decomposition \"tetrahedra\" draws no floor; use \"volumes\"");
+  }
   validateRender(s.render);
 }
 

@@ -148,6 +148,12 @@ std::string sceneToJson(const Scene& s) {
   OJson sky = OJson::object();
   sky["radiance"] = numbers(s.sky.radiance);
   doc["sky"] = sky;
+  if (s.floor) {
+    OJson floor = OJson::object();
+    floor["depth"] = s.floor->depth;
+    floor["albedo"] = numbers(s.floor->albedo);
+    doc["floor"] = floor;
+  }
   doc["render"] = renderJson(s.render);
 
   std::string out;
