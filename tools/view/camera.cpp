@@ -61,6 +61,7 @@ void ViewCamera::move(double fwd, double right, double up) {
 void ViewCamera::toggleMode() { mode_ = mode_ == Mode::Fly ? Mode::Orbit : Mode::Fly; }
 
 void ViewCamera::clampBelow(double ceiling) { eye_[2] = std::min(eye_[2], ceiling); }
+void ViewCamera::clampAbove(double floor) { eye_[2] = std::max(eye_[2], floor); }
 
 Camera ViewCamera::camera(const Camera& base) const {
   Camera c = base;

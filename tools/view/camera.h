@@ -23,6 +23,7 @@ class ViewCamera {
 
   // Keeps the eye below z = ceiling (the wave crests minus a margin).
   void clampBelow(double ceiling);
+  void clampAbove(double floor);
   // The scene camera (fov, up and the image size taken from `base`).
   Camera camera(const Camera& base) const;
 

@@ -40,6 +40,13 @@ int main(int argc, char** argv) {
   app.add_option("--quadrature", ro.quadrature, "Per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--scale", vo.scale, "Render size as a fraction of the window size (nearest-neighbour upscale)")
       ->check(CLI::Range(0.05, 1.0));
+  app.add_option("--moving-lod-pixels", vo.movingLodPixels,
+                 "While anything moves (camera, sun, water, waves): the level of detail's budget in pixels (render.lod_pixels; "
+                 "at least the scene's; default 96)")
+      ->check(CLI::Range(0.0, 1e4));
+  app.add_option("--moving-resolution", vo.movingResolution,
+                 "While anything moves: at most this many surface grid vertices per side (0 = the scene's; default 64)")
+      ->check(CLI::Range(0u, 4096u));
   app.add_option("--exposure", vo.exposure, "Exposure multiplier on radiance (0 = automatic: the 99.5th percentile, as the PNG output)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--paused", vo.paused, "Start with the waves paused (Space toggles)");

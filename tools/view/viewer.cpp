@@ -127,6 +127,7 @@ class Viewer {
   void waitIdle();
   void handleInput(double dt);
   void updateScene();
+  Scene drawnScene() const;
   void updateTitle();
   void writeScreenshot();
   double exposure() const { return manualExposure_ > 0 ? manualExposure_ : meteredExposure_ > 0 ? meteredExposure_ : 1.0; }
@@ -138,6 +139,8 @@ class Viewer {
   double turbidity_ = 1.0;
   double time_ = 0;
   bool paused_ = false;
+  bool moving_ = false;         // this frame: something moved since the last one (the interactive budget)
+  bool drawnMoving_ = false;    // the frame last drawn used the interactive budget
   double manualExposure_ = 0;   // > 0: fixed
   double meteredExposure_ = 0;  // automatic; 0 until the first metering
   bool quit_ = false;
@@ -395,7 +398,8 @@ bool Viewer::frame(bool screenshotFrame) {
   if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR) gpu::check(r, "vkAcquireNextImageKHR");
 
   updateScene();
-  const Status ss = renderer_->setScene(scene_);
+  drawnMoving_ = moving_ || !paused_;
+  const Status ss = renderer_->setScene(drawnScene());
   if (!ss) throw std::runtime_error("Renderer::setScene: " + ss.error().message);
   s.frameTime = scene_.surface.time;
   s.frameNumber = frameIndex_;
@@ -442,6 +446,7 @@ void Viewer::updateScene() {
   double crest = 0;
   for (const Wave& w : scene_.surface.waves) crest += w.amplitude;
   camera_.clampBelow(-crest - 0.05);  // the eye stays under water
+  if (scene_.floor) camera_.clampAbove(-scene_.floor->depth + 0.05);  // and above the floor
   scene_.camera = camera_.camera(scene_.camera);
   scene_.camera.width = renderExtent_.width;
   scene_.camera.height = renderExtent_.height;
@@ -452,11 +457,26 @@ void Viewer::updateScene() {
   }
 }
 
+// The scene as drawn this frame: the scene itself when everything is still, the interactive
+// budget (a coarser level of detail, at most --moving-resolution) while something moves.
+Scene Viewer::drawnScene() const {
+  Scene s = scene_;
+  if (!drawnMoving_) return s;
+  s.render.lodPixels = std::max(s.render.lodPixels, opt_.movingLodPixels);
+  if (opt_.movingResolution > 0) s.surface.resolution = std::min(s.surface.resolution, std::max(opt_.movingResolution, 2u));
+  return s;
+}
+
 void Viewer::handleInput(double dt) {
   const std::vector<int> keys = std::move(input_.keys);
   input_.keys.clear();
   const double current = manualExposure_ > 0 ? manualExposure_ : std::max(meteredExposure_, 1e-9);
+  moving_ = false;
   for (int key : keys) {
+    // Keys that change what is drawn (not the exposure, the help, quitting, the pause itself).
+    const bool still = key == GLFW_KEY_ESCAPE || key == GLFW_KEY_H || key == GLFW_KEY_SPACE || key == GLFW_KEY_MINUS ||
+                       key == GLFW_KEY_EQUAL || key == GLFW_KEY_X;
+    moving_ = moving_ || !still;
     switch (key) {
       case GLFW_KEY_ESCAPE: quit_ = true; break;
       case GLFW_KEY_H:
@@ -493,16 +513,19 @@ void Viewer::handleInput(double dt) {
   input_.scroll = 0;
   if (fwd != 0 || right != 0 || up != 0) camera_.move(fwd * step, right * step, up * step);
   if (input_.dragX != 0 || input_.dragY != 0) camera_.drag(input_.dragX, input_.dragY);
+  moving_ = moving_ || fwd != 0 || right != 0 || up != 0 || input_.dragX != 0 || input_.dragY != 0;
   input_.dragX = input_.dragY = 0;
 }
 
 void Viewer::updateTitle() {
-  char buf[512];
+  char buf[640];
   const PassTimes& g = lastStats_.gpu;
+  const Scene drawn = drawnScene();
   std::snprintf(buf, sizeof buf,
-                "lightshafts-view | %ux%u grid %u | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, composite %.1f%s | "
-                "t %.2f s%s | sun %.0f/%.0f | turbidity %.2f | g %.2f | exposure %s%.3g | %s",
-                renderExtent_.width, renderExtent_.height, scene_.surface.resolution, g.frame, g.surface, g.decomposition, g.raster,
+                "lightshafts-view | %ux%u grid %u | %s budget: lod %.0f px | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, "
+                "composite %.1f%s | t %.2f s%s | sun %.0f/%.0f | turbidity %.2f | g %.2f | exposure %s%.3g | %s",
+                renderExtent_.width, renderExtent_.height, drawn.surface.resolution, drawnMoving_ ? "moving" : "full",
+                drawn.render.lodPixels, g.frame, g.surface, g.decomposition, g.raster,
                 g.composite, lastStats_.overflow ? " (overflow)" : "", lastStatsTime_, paused_ ? " (paused)" : "", scene_.sun.zenithDeg,
                 scene_.sun.azimuthDeg, turbidity_, scene_.water.g, manualExposure_ > 0 ? "" : "auto ", exposure(),
                 camera_.mode() == ViewCamera::Mode::Fly ? "fly" : "orbit");
@@ -577,9 +600,10 @@ void Viewer::run() {
   if (!opt_.quiet) {
     const PassTimes& g = lastStats_.gpu;
     std::fprintf(stderr,
-                 "lightshafts-view on %s: %llu frames, last at t = %.3f s: GPU %.2f ms (surface %.2f, decomposition %.2f, raster %.2f, "
-                 "composite %.2f), exposure %.4g; wrote %s (%ux%u)\n",
-                 host_->deviceName().c_str(), static_cast<unsigned long long>(drawn), lastStatsTime_, g.frame, g.surface, g.decomposition,
+                 "lightshafts-view on %s: %llu frames, last at t = %.3f s (%s budget): GPU %.2f ms (surface %.2f, decomposition %.2f, "
+                 "raster %.2f, composite %.2f), exposure %.4g; wrote %s (%ux%u)\n",
+                 host_->deviceName().c_str(), static_cast<unsigned long long>(drawn), lastStatsTime_, drawnMoving_ ? "moving" : "full",
+                 g.frame, g.surface, g.decomposition,
                  g.raster, g.composite, exposure(), opt_.screenshot.c_str(), screenshotExtent_.width, screenshotExtent_.height);
   }
 }
