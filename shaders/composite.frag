@@ -4,6 +4,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "depth.glsl"
+#include "objects.glsl"
 
 layout(constant_id = kSpecHasSky) const bool kHasSurfaceTerm = true;
 layout(constant_id = kSpecHasAmbient) const bool kHasAmbient = true;
@@ -55,17 +56,25 @@ void main() {
   vec3 d = pixelRay(gl_FragCoord.xy);
   vec3 v = normalize(d);
   vec3 e = frame.eye;
-  // Host geometry and the floor end the ray.
+  // Host geometry, the floor and the objects end the ray.
   float floorL = floorViewDepth(d) * length(d);
-  float maxL = min(min(frame.maxDistance, hostViewDepth(gl_FragCoord.xy) * length(d)), floorL);
+  vec3 nObject;
+  uint object;
+  float objectL = frame.objectCount > 0u ? objectsAlong(e, v, nObject, object) : 3.0e38;
+  float receiverL = min(floorL, objectL);
+  float maxL = min(min(frame.maxDistance, hostViewDepth(gl_FragCoord.xy) * length(d)), receiverL);
   vec3 c = frame.extinction, b = frame.scattering;
   float hit = kHasSurfaceTerm ? surfaceHit(e, v, maxL) : -1.0;
   float L = hit >= 0.0 ? hit : maxL;
   vec3 radiance = vec3(0.0);
   if (kHasAmbient) {
     for (int k = 0; k < 3; ++k) radiance[k] = b[k] * frame.ambient[k] * L * phi0(c[k] * L);
-    // The floor under the deep water's ambient radiance b A / c from every direction (Lambertian).
-    if (hit < 0.0 && L == floorL) radiance += frame.floorAlbedo * (b * frame.ambient / c) * exp(-c * L);
+    // A receiver (the floor, an object) under the deep water's ambient radiance b A / c from every
+    // direction (Lambertian).
+    if (hit < 0.0 && L == receiverL) {
+      vec3 albedo = floorL <= objectL ? frame.floorAlbedo : frame.objectAlbedo[object].rgb;
+      radiance += albedo * (b * frame.ambient / c) * exp(-c * L);
+    }
   }
   if (kHasSurfaceTerm && hit >= 0.0) {
     vec3 q = e + hit * v;

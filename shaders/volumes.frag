@@ -198,6 +198,60 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
   return radiance;
 }
 
+// The light of the segment [la, lb] outside the objects' shadows (each object's shadow along the
+// piece's mean beam direction: exact on flat water, where every ray of a volume is parallel), in
+// its lit parts; one call site of integrateSegment (compile time).
+vec3 litIntegral(float la, vec3 Ca, float lb, vec3 Cb) {
+  float partA[kMaxObjects + 1u], partB[kMaxObjects + 1u];
+  int parts = 0;
+  if (frame.objectCount == 0u) {
+    partA[0] = la;
+    partB[0] = lb;
+    parts = 1;
+  } else {
+    float sa[kMaxObjects], sb[kMaxObjects];
+    int n = 0;
+    vec3 th = normalize(gT0 + gT1 + gT2);
+    for (uint i = 0u; i < frame.objectCount; ++i) {
+      float lo, hi;
+      shadowInterval(i, frame.eye, gDir, th, lo, hi);
+      lo = max(lo, la);
+      hi = min(hi, lb);
+      if (!(lo < hi)) continue;
+      int k = n++;
+      while (k > 0 && sa[k - 1] > lo) {  // insertion by start
+        sa[k] = sa[k - 1];
+        sb[k] = sb[k - 1];
+        --k;
+      }
+      sa[k] = lo;
+      sb[k] = hi;
+    }
+    float cursor = la;
+    for (int k = 0; k < n; ++k) {
+      if (sa[k] > cursor) {
+        partA[parts] = cursor;
+        partB[parts] = sa[k];
+        ++parts;
+      }
+      cursor = max(cursor, sb[k]);
+    }
+    if (cursor < lb) {
+      partA[parts] = cursor;
+      partB[parts] = lb;
+      ++parts;
+    }
+  }
+  vec3 radiance = vec3(0.0);
+  for (int k = 0; k < parts; ++k) {
+    float l0 = partA[k], l1 = partB[k];
+    vec3 C0 = l0 == la ? Ca : coordsOnRay(l0, mix(Ca, Cb, (l0 - la) / (lb - la)));
+    vec3 C1 = l1 == lb ? Cb : coordsOnRay(l1, mix(Ca, Cb, (l1 - la) / (lb - la)));
+    radiance += integrateSegment(l0, C0, l1, C1);
+  }
+  return radiance;
+}
+
 // The fragment's ray and its piece: corners relative to the eye, refraction vectors, the step
 // sizes and the cross-section polynomial (globals g*).
 void setUpPiece() {
@@ -277,27 +331,34 @@ void main() {
     lOut = gOut2L;
     cOut = gOut2C;
   }
-  // The ray ends at the max render distance, at the host's geometry or on the floor (lambda is the
-  // view depth). Where the floor ends it inside this piece, the piece's beam lights the floor there.
+  // The ray ends at the max render distance, at the host's geometry, on the floor or on an object
+  // (lambda is the view depth). Where a receiver (the floor, an object) ends it inside this piece,
+  // the piece's beam lights the receiver there.
   float lfloor = floorViewDepth(gDir);
-  float lend = min(min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy)), lfloor);
+  vec3 nObject;
+  uint object;
+  float lobject = frame.objectCount > 0u ? objectsAlong(vec3(frame.eye), gDir, nObject, object) : 3.0e38;
+  float lreceiver = min(lfloor, lobject);
+  float lend = min(min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy)), lreceiver);
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
   vec3 radiance = vec3(0.0);
   if (crossed && kShading == kShadingFull) {
-    bool onFloor = false;
+    bool onReceiver = false;
     if (lOut > lend) {
       cOut = coordsOnRay(lend, mix(cIn, cOut, (lend - lIn) / (lOut - lIn)));
       lOut = lend;
-      onFloor = lend == lfloor;
+      onReceiver = lend == lreceiver;
     }
-    radiance = integrateSegment(lIn, cIn, lOut, cOut);
-    if (onFloor) {  // the floor shows the beam's irradiance directly: converge its coordinates there
+    radiance = litIntegral(lIn, cIn, lOut, cOut);
+    if (onReceiver) {  // a receiver shows the beam's irradiance directly: converge its coordinates there
       vec3 C = cOut;
       if (!gAffine) {
         invertVolumePoint(gA, gT, lOut * gDir, C, kFloorNewtonSteps);
         if (!plausible(C, kCoordsTolerance)) C = cOut;
       }
-      radiance += floorRadianceAt(C, lOut);
+      bool floorEnd = lfloor <= lobject;
+      radiance += receiverRadianceAt(C, lOut, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
+                                     floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object);
     }
   }
   if (kShading == kShadingCount) {

@@ -35,6 +35,11 @@ LIGHTSHAFTS_CONST float kFocusEpsMax = 1.0 / 64.0;
 // ln(1/tolerance) travels in FrameUniforms::truncationBudget (ln(1e6) = 13.8 by default).
 LIGHTSHAFTS_CONST float kMinBeamDescent = 0.05;
 LIGHTSHAFTS_CONST uint kMaxWaves = 64;
+// Submerged objects (scene.objects; Limits::maxObjects), and their shapes in FrameUniforms.
+LIGHTSHAFTS_CONST uint kMaxObjects = 16;
+LIGHTSHAFTS_CONST float kObjectBox = 0.0;
+LIGHTSHAFTS_CONST float kObjectSphere = 1.0;
+LIGHTSHAFTS_CONST uint kNoObject = 0xffffffffu;  // a receiver that is the floor
 // The sub-volume vertex buffer holds one batch of triangles (its size stays within the device's
 // maxStorageBufferRange and the renderer's memory budget); a frame emits and draws up to this many
 // batches in turn.
@@ -165,6 +170,12 @@ struct FrameUniforms {
   // LodVolumeGpu[v] (volumeCount of them), 0 = the grid's two triangles per cell; coarse blocks.
   uint lodIndexed;     uint lodBlocks;          uint lodPad0;         uint lodPad1;
   vec3 floorAlbedo;    float floorDepth;        // the floor z = -floorDepth (0: none) and its albedo (rgb)
+  uint objectCount;    uint objectPad0;         uint objectPad1;      uint objectPad2;  // scene.objects (<= kMaxObjects)
+  // Object i: objectShape[i] = (min, kObjectBox) or (centre, kObjectSphere); objectSize[i] = (max, 0)
+  // or (radius, 0, 0, 0); objectAlbedo[i] = (albedo, 0).
+  vec4 objectShape[kMaxObjects];
+  vec4 objectSize[kMaxObjects];
+  vec4 objectAlbedo[kMaxObjects];
   // One wave each (docs/conventions.md: height A cos(k (x cos d + y sin d) - phase)): (A [m],
   // wave number k [rad/m], direction d [rad], phase incl. omega t, reduced to [-pi, pi] [rad]).
   // A vec4, not a struct of four floats: lavapipe loads a struct member by member, and the
@@ -242,7 +253,7 @@ struct ConventionalVertexGpu {
 
 #ifdef __cplusplus
 static_assert(sizeof(ConventionalVertexGpu) == 32);
-static_assert(sizeof(FrameUniforms) == 16 * 17 + 16 * kMaxWaves);
+static_assert(sizeof(FrameUniforms) == 16 * 18 + 48 * kMaxObjects + 16 * kMaxWaves);
 // std430 offsets of FrameUniforms (a vec3 starts a 16-byte slot; the scalar after it fills it).
 static_assert(offsetof(FrameUniforms, tanHalfFovX) == 12 && offsetof(FrameUniforms, right) == 16);
 static_assert(offsetof(FrameUniforms, maxDistance) == 44 && offsetof(FrameUniforms, nearPlane) == 60);
@@ -253,7 +264,8 @@ static_assert(offsetof(FrameUniforms, viewport) == 160 && offsetof(FrameUniforms
 static_assert(offsetof(FrameUniforms, surfaceSize) == 176 && offsetof(FrameUniforms, gridN) == 192);
 static_assert(offsetof(FrameUniforms, minPieces) == 208 && offsetof(FrameUniforms, shapeTolerance) == 224);
 static_assert(offsetof(FrameUniforms, depthB) == 236 && offsetof(FrameUniforms, lodIndexed) == 240);
-static_assert(offsetof(FrameUniforms, floorDepth) == 268 && offsetof(FrameUniforms, waves) == 272);
+static_assert(offsetof(FrameUniforms, floorDepth) == 268 && offsetof(FrameUniforms, objectCount) == 272);
+static_assert(offsetof(FrameUniforms, objectShape) == 288 && offsetof(FrameUniforms, waves) == 288 + 48 * kMaxObjects);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
 static_assert(sizeof(HullVertexGpu) == 32);

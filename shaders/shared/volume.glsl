@@ -5,6 +5,7 @@
 #define LIGHTSHAFTS_VOLUME_GLSL
 
 #include "volume_view.glsl"
+#include "objects.glsl"
 
 layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };
 layout(std430, set = 0, binding = kBindingLodScale) readonly buffer LodScaleBuf { float lodScale[]; };
@@ -62,15 +63,18 @@ void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
   a = frame.extinction * (path + lambda * gRayScale);
 }
 
-// The floor (frame.floorDepth > 0) where the view ray ends on it at parameter lambda, inside this
-// volume at C: its Lambertian radiance from this beam, (albedo / pi) E_perp max(0, -n.t) with
-// n = +z, attenuated along the beam and back along the view ray (docs/conventions.md, "Receivers").
-vec3 floorRadianceAt(vec3 C, float lambda) {
+// A receiver (the floor, or object `id`; kNoObject for the floor) where the view ray ends on it at
+// parameter lambda, inside this volume at C, with outward normal n: its Lambertian radiance from
+// this beam, (albedo / pi) E_perp max(0, -n.t) unless another object shadows the point along the
+// beam, attenuated along the beam and back along the view ray (docs/conventions.md, "Receivers").
+vec3 receiverRadianceAt(vec3 C, float lambda, vec3 n, vec3 albedo, uint id) {
   vec3 th;
   float irradiance, path;
   beamAt(C, th, irradiance, path);
+  float facing = max(0.0, -dot(n, th));
+  if (!(facing > 0.0) || (frame.objectCount > 0u && shadowed(frame.eye + lambda * gRayScale * gView, th, id))) return vec3(0.0);
   vec3 a = frame.extinction * (path + lambda * gRayScale);
-  return frame.floorAlbedo * (1.0 / kPi) * frame.sunIrradiance * (irradiance * max(0.0, -th.z)) * exp(-a);
+  return albedo * (1.0 / kPi) * frame.sunIrradiance * (irradiance * facing) * exp(-a);
 }
 
 #endif

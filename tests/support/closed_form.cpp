@@ -2,11 +2,13 @@
 #include "closed_form.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace lightshafts::testing {
 namespace {
@@ -79,6 +81,114 @@ void clipLinear(double alpha, double beta, double gamma, double& lo, double& hi)
   }
 }
 
+// ---- objects (boxes, spheres) ----------------------------------------------------------------
+// Where the ray o + l d (d unit) first meets object `obj` (l > 0) and its outward normal there.
+bool objectHit(const SceneObject& obj, const Vec3& o, const Vec3& d, double& l, Vec3& n) {
+  if (obj.shape == SceneObject::Shape::Sphere) {
+    const Vec3 p{o[0] - obj.center[0], o[1] - obj.center[1], o[2] - obj.center[2]};
+    const double b = dot(p, d), c = dot(p, p) - obj.radius * obj.radius, disc = b * b - c;
+    if (disc < 0.0 || c <= 0.0) return false;
+    l = -b - std::sqrt(disc);
+    if (!(l > 0.0)) return false;
+    n = normalized({p[0] + l * d[0], p[1] + l * d[1], p[2] + l * d[2]}, "sphere normal");
+    return true;
+  }
+  // Box: the six faces as planes, the entry the last of the entering planes.
+  double enter = 0.0, leave = std::numeric_limits<double>::infinity();
+  Vec3 normal{0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    for (const double side : {-1.0, 1.0}) {  // face x_a = min (outward -1) or x_a = max (outward +1)
+      const double plane = side < 0 ? obj.min[a] : obj.max[a];
+      const double dn = side * d[a], gap = side * (plane - o[a]);  // inside: gap >= 0
+      if (dn == 0.0) {
+        if (gap < 0.0) return false;
+        continue;
+      }
+      const double t = gap / dn;
+      if (dn < 0.0 && t > enter) {  // entering through this face
+        enter = t;
+        normal = {0, 0, 0};
+        normal[a] = side;
+      } else if (dn > 0.0) {
+        leave = std::min(leave, t);
+      }
+    }
+  }
+  if (!(enter > 0.0) || enter > leave) return false;
+  l = enter;
+  n = normal;
+  return true;
+}
+
+// The part [lo, hi] of the ray e + l v in the shadow of object `obj` for light along unit t: the
+// points x for which x - mu t meets the object at some mu >= 0. Sphere: within the radius of the
+// line through the centre along t, beyond the centre's plane. Box: the projection on l of the
+// polygon {(l, mu) : mu >= 0, min <= e + l v - mu t <= max} (clipped from a large rectangle).
+void objectShadow(const SceneObject& obj, const Vec3& e, const Vec3& v, const Vec3& t, double& lo, double& hi) {
+  lo = 0.0;
+  hi = 1e9;
+  if (obj.shape == SceneObject::Shape::Sphere) {
+    const Vec3 p{e[0] - obj.center[0], e[1] - obj.center[1], e[2] - obj.center[2]};
+    const Vec3 pc = cross(p, t), vc = cross(v, t);  // |(x - c) x t|^2 <= r^2
+    const double A = dot(vc, vc), B = 2.0 * dot(pc, vc), C = dot(pc, pc) - obj.radius * obj.radius;
+    if (A < 1e-15) {
+      if (C > 0.0) hi = -1.0;
+    } else {
+      const double disc = B * B - 4.0 * A * C;
+      if (disc < 0.0) {
+        hi = -1.0;
+        return;
+      }
+      lo = std::max(lo, (-B - std::sqrt(disc)) / (2.0 * A));
+      hi = std::min(hi, (-B + std::sqrt(disc)) / (2.0 * A));
+    }
+    const double pt = dot(p, t), vt = dot(v, t);  // (x - c) . t >= 0
+    if (vt > 0.0) lo = std::max(lo, -pt / vt);
+    else if (vt < 0.0) hi = std::min(hi, -pt / vt);
+    else if (pt < 0.0) hi = -1.0;
+    return;
+  }
+  std::vector<std::array<double, 2>> poly = {{0.0, 0.0}, {1e9, 0.0}, {1e9, 1e9}, {0.0, 1e9}};
+  auto clip = [&](double a, double b, double c) {  // keep a l + b mu + c >= 0
+    std::vector<std::array<double, 2>> out;
+    for (size_t k = 0; k < poly.size(); ++k) {
+      const auto& p = poly[k];
+      const auto& q = poly[(k + 1) % poly.size()];
+      const double fp = a * p[0] + b * p[1] + c, fq = a * q[0] + b * q[1] + c;
+      if (fp >= 0.0) out.push_back(p);
+      if ((fp >= 0.0) != (fq >= 0.0)) {
+        const double w = fp / (fp - fq);
+        out.push_back({p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1])});
+      }
+    }
+    poly = std::move(out);
+  };
+  for (int a = 0; a < 3 && !poly.empty(); ++a) {
+    clip(v[a], -t[a], e[a] - obj.min[a]);   // e + l v - mu t >= min
+    clip(-v[a], t[a], obj.max[a] - e[a]);   // e + l v - mu t <= max
+  }
+  if (poly.empty()) {
+    hi = -1.0;
+    return;
+  }
+  lo = 1e300;
+  hi = -1e300;
+  for (const auto& p : poly) {
+    lo = std::min(lo, p[0]);
+    hi = std::max(hi, p[0]);
+  }
+}
+
+bool inAnyShadow(const Scene& scene, const Vec3& e, const Vec3& v, double l, const Vec3& t, int skip) {
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    if (int(i) == skip) continue;
+    double lo, hi;
+    objectShadow(scene.objects[i], e, v, t, lo, hi);
+    if (l >= lo && l <= hi) return true;
+  }
+  return false;
+}
+
 void checkScene(const Scene& scene) {
   if (!scene.surface.waves.empty()) {
     throw std::invalid_argument("flatWaterPixel: the closed form needs flat water (no waves)");
@@ -110,11 +220,30 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
     reachesSurface = lSurf <= maxDist;
     len = std::min(lSurf, maxDist);
   }
-  bool reachesFloor = false;
+  bool reachesFloor = false;  // a receiver: the floor (receiver < 0) or scene.objects[receiver]
+  int receiver = -1;
+  Vec3 receiverNormal{0, 0, 1};
+  Rgb receiverAlbedo{};
   if (scene.floor && v[2] < 0.0) {
     const double lFloor = (scene.floor->depth - de) / -v[2];
-    reachesFloor = lFloor < len;
-    len = std::min(lFloor, len);
+    if (lFloor < len) {
+      reachesFloor = true;
+      reachesSurface = false;
+      len = lFloor;
+      receiverAlbedo = scene.floor->albedo;
+    }
+  }
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    double l;
+    Vec3 n;
+    if (objectHit(scene.objects[i], e, v, l, n) && l < len) {
+      reachesFloor = true;
+      reachesSurface = false;
+      len = l;
+      receiver = int(i);
+      receiverNormal = n;
+      receiverAlbedo = scene.objects[i].albedo;
+    }
   }
   out.rayLength = len;
 
@@ -148,7 +277,7 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
   if (reachesFloor) {
     for (int k = 0; k < 3; ++k) {
       const double b = water.scattering[k];
-      out.floor[k] = b == 0.0 ? 0.0 : scene.floor->albedo[k] * b * water.ambient[k] / c[k] * std::exp(-c[k] * len);
+      out.floor[k] = b == 0.0 ? 0.0 : receiverAlbedo[k] * b * water.ambient[k] / c[k] * std::exp(-c[k] * len);
     }
   }
 
@@ -169,14 +298,16 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
   // The floor's sunlight at y = e + L v: lit where its beam, l_s = D / cos_t long, comes through the
   // patch within the cut-off; E_perp = E T cos(zenith) / cos_t on the beam, times cos_t on the floor.
   if (reachesFloor) {
-    const double ls = scene.floor->depth / cosT;
-    bool lit = ls <= sCut;
+    const double ls = -(e[2] + len * v[2]) / cosT;  // from the surface down to the receiver along t
+    const double facing = std::max(0.0, -dot(receiverNormal, t));
+    bool lit = ls <= sCut && facing > 0.0 && !inAnyShadow(scene, e, v, len, t, receiver);
     for (int axis = 0; axis < 2; ++axis) {
       const double p = e[axis] + len * v[axis] - ls * t[axis];
       lit = lit && std::abs(p - scene.surface.center[axis]) <= 0.5 * scene.surface.size;
     }
     for (int k = 0; lit && k < 3; ++k)
-      out.floor[k] += scene.floor->albedo[k] / std::numbers::pi * scene.sun.irradiance[k] * trans * cosSun * std::exp(-c[k] * (ls + len));
+      out.floor[k] += receiverAlbedo[k] / std::numbers::pi * scene.sun.irradiance[k] * trans * cosSun / cosT * facing *
+                      std::exp(-c[k] * (ls + len));
   }
 
   // Lit interval: the back-projection p(l) = x(l) - l_s(l) t onto z = 0 must lie in the patch.
@@ -197,8 +328,25 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
   out.litBegin = lo;
   out.litEnd = hi;
 
+  // The lit interval less the objects' shadows: its lit parts, in order.
+  std::vector<std::array<double, 2>> shadows;
+  for (const SceneObject& obj : scene.objects) {
+    double a, b;
+    objectShadow(obj, e, v, t, a, b);
+    a = std::max(a, lo);
+    b = std::min(b, hi);
+    if (a < b) shadows.push_back({a, b});
+  }
+  std::sort(shadows.begin(), shadows.end());
+  std::vector<std::array<double, 2>> parts;
+  double cursor = lo;
+  for (const auto& sh : shadows) {
+    if (sh[0] > cursor) parts.push_back({cursor, sh[0]});
+    cursor = std::max(cursor, sh[1]);
+  }
+  if (cursor < hi) parts.push_back({cursor, hi});
+
   // a(l) = c (l_s(l) + l); a(l1) - a(l0) = c (l1 - l0) (1 - v_z / cos_t), formed directly.
-  const double span = hi - lo;
   const double slope = 1.0 - v[2] / cosT;
   const double cosScatter = -dot(t, v);
   const double p = phase(water, cosScatter);
@@ -206,13 +354,15 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
   for (int k = 0; k < 3; ++k) {
     const double k0 = water.scattering[k] * scene.sun.irradiance[k] * geometry;
     if (k0 == 0.0) continue;
-    const double a0 = c[k] * ((de - lo * v[2]) / cosT + lo);
-    const double a1 = c[k] * ((de - hi * v[2]) / cosT + hi);
-    const double delta = c[k] * span * slope;
-    // Factor out the smaller exponent so that phi only sees x >= 0 and nothing overflows.
-    const double integral =
-        delta >= 0.0 ? std::exp(-a0) * span * phi(delta) : std::exp(-a1) * span * phi(-delta);
-    out.shafts[k] = k0 * integral;
+    for (const auto& part : parts) {
+      const double span = part[1] - part[0];
+      const double a0 = c[k] * ((de - part[0] * v[2]) / cosT + part[0]);
+      const double a1 = c[k] * ((de - part[1] * v[2]) / cosT + part[1]);
+      const double delta = c[k] * span * slope;
+      // Factor out the smaller exponent so that phi only sees x >= 0 and nothing overflows.
+      const double integral = delta >= 0.0 ? std::exp(-a0) * span * phi(delta) : std::exp(-a1) * span * phi(-delta);
+      out.shafts[k] += k0 * integral;
+    }
   }
   return out;
 }

@@ -110,6 +110,16 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
     EXPECT_EQ(a.floor->depth, b.floor->depth);
     EXPECT_EQ(a.floor->albedo, b.floor->albedo);
   }
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_EQ(a.objects[i].shape, b.objects[i].shape);
+    EXPECT_EQ(a.objects[i].shape == SceneObject::Shape::Box ? a.objects[i].min : a.objects[i].center,
+              b.objects[i].shape == SceneObject::Shape::Box ? b.objects[i].min : b.objects[i].center);
+    EXPECT_EQ(a.objects[i].max == b.objects[i].max || a.objects[i].shape == SceneObject::Shape::Sphere, true);
+    EXPECT_EQ(a.objects[i].shape == SceneObject::Shape::Sphere ? a.objects[i].radius : 0.0,
+              b.objects[i].shape == SceneObject::Shape::Sphere ? b.objects[i].radius : 0.0);
+    EXPECT_EQ(a.objects[i].albedo, b.objects[i].albedo);
+  }
 }
 
 bool startsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
@@ -264,6 +274,14 @@ const std::map<std::string, BadCase>& badCases() {
       {"floor_above_the_camera.json", {"floor.depth: the camera (z = -20 m) is below the floor", "z = -10 m"}},
       {"floor_with_tetrahedra.json", {"floor: render.decomposition \"tetrahedra\" draws no floor", "\"volumes\""}},
       {"floor_unknown_key.json", {"floor.colour: unknown key", ""}},
+      {"object_above_the_waves.json", {"objects[0]: must lie wholly below the lowest possible surface point z = -0.1 m", "top is at z = -0.05 m"}},
+      {"object_zero_radius.json", {"objects[0].sphere.radius: must be in (0, 100000] m", "got 0"}},
+      {"object_box_inverted.json", {"objects[0].box: min must be below max on every axis", ""}},
+      {"object_mesh.json", {"objects[0].mesh: meshes are not supported yet", "\"sphere\""}},
+      {"object_around_the_camera.json", {"objects[0]: the camera", "is inside it"}},
+      {"object_two_shapes.json", {"objects[0]: expected exactly one of \"box\" or \"sphere\"", ""}},
+      {"object_albedo_above_one.json", {"objects[0].albedo: must be in [0, 1] in every channel", "2"}},
+      {"objects_not_array.json", {"objects: expected an array of objects", ""}},
       {"unknown_nested_key.json", {"camera.fov: unknown key", "fov_y_deg"}},
       {"unknown_wave_key.json", {"surface.waves[1].speed: unknown key", ""}},
       {"duplicate_key.json", {"camera.width: duplicate key", ""}},
@@ -789,6 +807,16 @@ TEST(SceneJson, RoundTripThroughCanonicalJson) {
   Scene withFloor = defaultScene();
   withFloor.floor = Floor{12.5, {0.6, 0.0, 1.0}};
   scenes.emplace_back("with a floor", withFloor);
+  Scene withObjects = withFloor;
+  SceneObject box, sphere;
+  box.min = {4, -1, -7.25};
+  box.max = {6, 1.5, -5};
+  box.albedo = {0.3, 0.2, 0.1};
+  sphere.shape = SceneObject::Shape::Sphere;
+  sphere.center = {8, 2, -6};
+  sphere.radius = 1.5;
+  withObjects.objects = {box, sphere};
+  scenes.emplace_back("with objects", withObjects);
 
   for (const auto& [name, s] : scenes) {
     ASSERT_NO_THROW(validateScene(s)) << name;

@@ -17,6 +17,7 @@ const std::vector<Knob>& knobs() {
       {"lod", "auto | off", "proposed, volumes: fewer, larger volumes where they give the same light (flat water: cells of 10 extinction lengths), or the whole grid (render.level_of_detail)"},
       {"lod_pixels", "number >= 0", "proposed, volumes, lod auto, waves: coarsen grid blocks that project to at most this many pixels (0: every cell; render.lod_pixels)"},
       {"floor", "off | depth [m]", "the sea floor (scene key floor; the scene's albedo, else 0.6, 0.55, 0.45): view rays end on it, its caustics are drawn"},
+      {"objects", "on | off", "the scene's submerged objects (scene key objects), or none: what their shadows and shading cost"},
       {"quadrature", "closed_form | gauss2 | gauss4", "per-fragment integral of the proposed method"},
       {"shape_tolerance", "number > 0", "proposed: split where the rays spread by this x triangle size"},
       {"focus_tolerance", "number > 0", "proposed: split where the cross-section changes by this fraction"},
@@ -147,6 +148,9 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
   } else if (k == "floor") {
     if (v == "off") scene.floor.reset();
     else scene.floor = Floor{number(k, v), scene.floor ? scene.floor->albedo : Floor{}.albedo};
+  } else if (k == "objects") {
+    if (v == "off") scene.objects.clear();
+    else if (v != "on") bad(k, v, "not on/off");
   } else if (k == "lod_pixels") {
     scene.render.lodPixels = number(k, v);
   } else if (k == "quadrature") {

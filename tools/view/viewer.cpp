@@ -90,6 +90,22 @@ void copyImageToBuffer(const gpu::HostFunctions& vk, VkCommandBuffer cmd, VkImag
 
 // ---- the viewer ----------------------------------------------------------------------------------
 
+// Whether p lies inside (or within 5 cm of) one of the scene's objects.
+bool insideObject(const Scene& s, const Vec3& p) {
+  constexpr double kMargin = 0.05;
+  for (const SceneObject& o : s.objects) {
+    if (o.shape == SceneObject::Shape::Box) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) in = in && p[a] >= o.min[a] - kMargin && p[a] <= o.max[a] + kMargin;
+      if (in) return true;
+    } else {
+      const double dx = p[0] - o.center[0], dy = p[1] - o.center[1], dz = p[2] - o.center[2], r = o.radius + kMargin;
+      if (dx * dx + dy * dy + dz * dz <= r * r) return true;
+    }
+  }
+  return false;
+}
+
 struct FrameSlot {
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
@@ -106,7 +122,8 @@ struct FrameSlot {
 
 class Viewer {
  public:
-  explicit Viewer(const ViewerOptions& opt) : opt_(opt), scene_(opt.scene), camera_(opt.scene.camera) {
+  explicit Viewer(const ViewerOptions& opt)
+      : opt_(opt), scene_(opt.scene), camera_(opt.scene.camera), lastFreeCamera_(opt.scene.camera) {
     baseAbsorption_ = scene_.water.absorption;
     baseScattering_ = scene_.water.scattering;
     time_ = scene_.surface.time;
@@ -128,6 +145,7 @@ class Viewer {
   void handleInput(double dt);
   void updateScene();
   Scene drawnScene() const;
+  bool insideAnObject(const Vec3& p) const { return insideObject(scene_, p); }
   void updateTitle();
   void writeScreenshot();
   double exposure() const { return manualExposure_ > 0 ? manualExposure_ : meteredExposure_ > 0 ? meteredExposure_ : 1.0; }
@@ -135,6 +153,7 @@ class Viewer {
   ViewerOptions opt_;
   Scene scene_;
   ViewCamera camera_;
+  ViewCamera lastFreeCamera_;  // the last camera outside every object (the eye may not enter one)
   Rgb baseAbsorption_{}, baseScattering_{};
   double turbidity_ = 1.0;
   double time_ = 0;
@@ -447,6 +466,8 @@ void Viewer::updateScene() {
   for (const Wave& w : scene_.surface.waves) crest += w.amplitude;
   camera_.clampBelow(-crest - 0.05);  // the eye stays under water
   if (scene_.floor) camera_.clampAbove(-scene_.floor->depth + 0.05);  // and above the floor
+  if (insideAnObject(camera_.camera(scene_.camera).position)) camera_ = lastFreeCamera_;  // and outside the objects
+  lastFreeCamera_ = camera_;
   scene_.camera = camera_.camera(scene_.camera);
   scene_.camera.width = renderExtent_.width;
   scene_.camera.height = renderExtent_.height;

@@ -84,6 +84,18 @@ struct Floor {
   Rgb albedo{0.6, 0.55, 0.45};       // in [0, 1] per channel
 };
 
+// A submerged opaque solid (docs/scene-format.md, "objects"): Lambertian, wholly below the lowest
+// possible surface point. View rays end on it; it casts shadows into the shafts, on the floor and on
+// the other objects, and receives the refracted sunlight (caustics) like the floor.
+struct SceneObject {
+  enum class Shape { Box, Sphere };
+  Shape shape = Shape::Box;
+  Vec3 min{0, 0, 0}, max{1, 1, 1};  // box: axis-aligned corners [m]
+  Vec3 center{0, 0, 0};             // sphere [m]
+  double radius = 1.0;              // sphere [m] > 0
+  Rgb albedo{0.5, 0.5, 0.5};        // in [0, 1] per channel
+};
+
 enum class Method { Proposed, Reference, Conventional };
 
 // How the proposed method cuts the illumination volumes for the graphics pass (docs/architecture.md):
@@ -135,6 +147,7 @@ struct Scene {
   Sky sky;
   Render render;
   std::optional<Floor> floor;  // absent: no floor (infinitely deep water)
+  std::vector<SceneObject> objects;  // at most limits().maxObjects
 };
 
 // The built-in default scene: wavy surface, sun at 30 deg, eye a few metres down looking toward
@@ -170,6 +183,7 @@ struct Limits {
   uint64_t maxPixels = 64ull << 20;
   uint32_t maxWaves = 64;
   uint32_t maxKeyframes = 4096;
+  uint32_t maxObjects = 16;  // the GPU's FrameUniforms carry them all
 };
 constexpr Limits limits() { return {}; }
 

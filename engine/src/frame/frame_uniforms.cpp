@@ -74,6 +74,15 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
     u.floorAlbedo = v3(scene.floor->albedo);
     u.floorDepth = float(scene.floor->depth);
   }
+  static_assert(limits().maxObjects == gpu::kMaxObjects);
+  u.objectCount = uint32_t(std::min<size_t>(scene.objects.size(), gpu::kMaxObjects));
+  for (uint32_t i = 0; i < u.objectCount; ++i) {
+    const SceneObject& o = scene.objects[i];
+    const bool box = o.shape == SceneObject::Shape::Box;
+    u.objectShape[i] = glm::vec4(v3(box ? o.min : o.center), box ? gpu::kObjectBox : gpu::kObjectSphere);
+    u.objectSize[i] = box ? glm::vec4(v3(o.max), 0.0f) : glm::vec4(float(o.radius), 0.0f, 0.0f, 0.0f);
+    u.objectAlbedo[i] = glm::vec4(v3(o.albedo), 0.0f);
+  }
   for (uint32_t i = 0; i < u.waveCount; ++i) {
     const Wave& w = sf.waves[i];
     const double k = 2.0 * kPi / w.wavelength;

@@ -199,18 +199,79 @@ double phi(double x) {
 struct RayEnd {
   double length = 0;
   bool surface = false;
-  bool floor = false;  // the ray ends on the floor (scene.floor)
+  bool floor = false;  // the ray ends on a receiver: the floor (object < 0) or scene.objects[object]
+  int object = -1;
+  Vec3 normal{0, 0, 1};  // the receiver's outward normal
+  Rgb albedo{};
   bool underWater = true;
 };
 
-// The floor z = -depth ends the ray where it comes first.
-void endAtFloor(const Scene& sc, const Vec3& e, const Vec3& v, RayEnd& end) {
-  if (!sc.floor || !(v[2] < 0.0)) return;
-  const double l = std::max(-(sc.floor->depth + e[2]) / v[2], 0.0);
-  if (l < end.length) {
-    end.length = l;
-    end.surface = false;
-    end.floor = true;
+// The nearest t > 0 where o + t d (d unit) meets object `obj`, and the outward normal there.
+bool hitObject(const SceneObject& obj, const Vec3& o, const Vec3& d, double& t, Vec3& n) {
+  if (obj.shape == SceneObject::Shape::Sphere) {
+    const Vec3 p = o - obj.center;
+    const double b = dot(p, d), c = dot(p, p) - obj.radius * obj.radius, disc = b * b - c;
+    if (disc < 0.0 || c <= 0.0) return false;
+    t = -b - std::sqrt(disc);
+    if (!(t > 0.0)) return false;
+    n = normalize(p + t * d);
+    return true;
+  }
+  double lo = 0.0, hi = 1e300;
+  int axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0.0) {
+      if (o[k] < obj.min[k] || o[k] > obj.max[k]) return false;
+      continue;
+    }
+    const double t0 = (obj.min[k] - o[k]) / d[k], t1 = (obj.max[k] - o[k]) / d[k];
+    if (std::min(t0, t1) > lo) {
+      lo = std::min(t0, t1);
+      axis = k;
+    }
+    hi = std::min(hi, std::max(t0, t1));
+  }
+  if (!(lo <= hi) || axis < 0 || !(lo > 0.0)) return false;
+  t = lo;
+  n = {0, 0, 0};
+  n[axis] = d[axis] > 0.0 ? -1.0 : 1.0;
+  return true;
+}
+
+// Whether the light arriving at x along tHat passed through an object (other than `skip`).
+bool shadowedAt(const Scene& sc, const Vec3& x, const Vec3& tHat, int skip) {
+  const Vec3 back = -1.0 * tHat;
+  for (size_t i = 0; i < sc.objects.size(); ++i) {
+    double t;
+    Vec3 n;
+    if (int(i) != skip && hitObject(sc.objects[i], x, back, t, n)) return true;
+  }
+  return false;
+}
+
+// The floor z = -depth and the objects end the ray where they come first.
+void endAtReceivers(const Scene& sc, const Vec3& e, const Vec3& v, RayEnd& end) {
+  if (sc.floor && v[2] < 0.0) {
+    const double l = std::max(-(sc.floor->depth + e[2]) / v[2], 0.0);
+    if (l < end.length) {
+      end.length = l;
+      end.surface = false;
+      end.floor = true;
+      end.normal = {0, 0, 1};
+      end.albedo = sc.floor->albedo;
+    }
+  }
+  for (size_t i = 0; i < sc.objects.size(); ++i) {
+    double t;
+    Vec3 n;
+    if (hitObject(sc.objects[i], e, v, t, n) && t < end.length) {
+      end.length = t;
+      end.surface = false;
+      end.floor = true;  // a receiver
+      end.object = int(i);
+      end.normal = n;
+      end.albedo = sc.objects[i].albedo;
+    }
   }
 }
 
@@ -313,7 +374,7 @@ class PixelIntegrator {
  private:
   Vec3 viewDirection(uint32_t i, uint32_t j) const;
   void addAmbientAndSurface(const RayEnd& end, RadianceTerms& out) const;
-  void addFloorSunlight(double len, RadianceTerms& out) const;
+  void addFloorSunlight(const RayEnd& end, RadianceTerms& out) const;
   void collectPanels(double shaftLen);
   void addChunk(uint32_t chunk, double len);
   Piece chunkPiece(const Volume& v, uint32_t index) const;
@@ -385,6 +446,7 @@ void PixelIntegrator::integrand(const Piece& pc, double l, double out[3]) {
   for (int k = 0; k < n; ++k) {
     const FieldSample f = fieldAt(*pc.volume, w1[k], w2[k], s[k]);
     if (!(f.irradiance > 0.0)) continue;
+    if (!m_.scene.objects.empty() && shadowedAt(m_.scene, e_ + l * v_, f.tHat, -1)) continue;  // visibility V(x)
     const double value = o.phase(-dot(f.tHat, v_)) * f.irradiance;
     const double path = s[k] * f.tLength + l;
     for (int ch = 0; ch < 3; ++ch) out[ch] += value * std::exp(-o.c[ch] * path);
@@ -590,16 +652,18 @@ void PixelIntegrator::addAmbientAndSurface(const RayEnd& end, RadianceTerms& out
   }
   if (end.floor) {  // Lambertian under the deep water's ambient radiance b A / c from every direction
     for (int k = 0; k < 3; ++k)
-      out.floor[k] += o.b[k] > 0.0 ? sc.floor->albedo[k] * o.b[k] * sc.water.ambient[k] / o.c[k] * std::exp(-o.c[k] * len) : 0.0;
+      out.floor[k] += o.b[k] > 0.0 ? end.albedo[k] * o.b[k] * sc.water.ambient[k] / o.c[k] * std::exp(-o.c[k] * len) : 0.0;
   }
 }
 
 // The refracted sunlight on the floor point y = e + len v: every beam through y (every preimage of y
 // in every volume chunk the ray meets: several where volumes overlap past a caustic focus) adds
 // (albedo / pi) E_perp(y) max(0, -t_hat.z), attenuated along the beam and back to the eye.
-void PixelIntegrator::addFloorSunlight(double len, RadianceTerms& out) const {
+void PixelIntegrator::addFloorSunlight(const RayEnd& end, RadianceTerms& out) const {
   const Optics& o = m_.optics;
-  const Rgb& albedo = m_.scene.floor->albedo;
+  const double len = end.length;
+  const Rgb& albedo = end.albedo;
+  const Vec3 y = e_ + len * v_;
   for (const uint32_t c : candidates_) {
     const Model::Chunk& ch = m_.chunks[c];
     const Piece pc = chunkPiece(m_.volumes[ch.volume], ch.index);
@@ -608,7 +672,9 @@ void PixelIntegrator::addFloorSunlight(double len, RadianceTerms& out) const {
     for (int k = 0; k < n; ++k) {
       const FieldSample f = fieldAt(*pc.volume, w1[k], w2[k], s[k]);
       if (!(f.irradiance > 0.0)) continue;
-      const double value = f.irradiance * std::max(0.0, -f.tHat[2]) / kPi;
+      const double facing = std::max(0.0, -dot(end.normal, f.tHat));
+      if (!(facing > 0.0) || shadowedAt(m_.scene, y, f.tHat, end.object)) continue;
+      const double value = f.irradiance * facing / kPi;
       const double path = s[k] * f.tLength + len;
       for (int q = 0; q < 3; ++q) out.floor[q] += albedo[q] * o.eSun[q] * value * std::exp(-o.c[q] * path);
     }
@@ -717,7 +783,7 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
   v_ = viewDirection(i, j);
   RayEnd end = traceSurface(m_, e_, v_);
   if (!end.underWater) return out;
-  endAtFloor(m_.scene, e_, v_, end);
+  endAtReceivers(m_.scene, e_, v_, end);
   addAmbientAndSurface(end, out);
   // The shafts live in the illumination volumes, which begin at the surface *mesh* (the triangle
   // S_k at s = 0), exactly as on the GPU: their integral is cut only by max_distance, and where
@@ -727,7 +793,7 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
   const double shaftLen = end.floor ? end.length : m_.scene.render.maxDistance;
   if (!(end.length > 0.0) || m_.bvh.empty()) return out;
   collectPanels(shaftLen);
-  if (end.floor) addFloorSunlight(end.length, out);
+  if (end.floor) addFloorSunlight(end, out);
   if (panels_.empty()) return out;
   refine(firstPass(), relTol);
   addShafts(out);

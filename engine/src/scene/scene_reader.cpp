@@ -435,6 +435,47 @@ void parseFloor(const Json& j, Floor& f) {
   if (const Json* v = member(j, "albedo")) f.albedo = readRgb(*v, child(path, "albedo"));
 }
 
+SceneObject parseObject(const Json& j, const std::string& path) {
+  expectObject(j, path);
+  checkKeys(j, path, {"box", "sphere", "mesh", "albedo"});
+  SceneObject o;
+  const Json* box = member(j, "box");
+  const Json* sphere = member(j, "sphere");
+  if (member(j, "mesh")) fail(child(path, "mesh"), "meshes are not supported yet; use \"box\" or \"sphere\"");
+  if (!box == !sphere) fail(path, "expected exactly one of \"box\" or \"sphere\"");
+  if (box) {
+    const std::string bp = child(path, "box");
+    expectObject(*box, bp);
+    checkKeys(*box, bp, {"min", "max"});
+    o.shape = SceneObject::Shape::Box;
+    const Json* mn = member(*box, "min");
+    const Json* mx = member(*box, "max");
+    if (!mn || !mx) fail(bp, "needs \"min\" and \"max\"");
+    o.min = readVector<3>(*mn, child(bp, "min"));
+    o.max = readVector<3>(*mx, child(bp, "max"));
+  } else {
+    const std::string sp = child(path, "sphere");
+    expectObject(*sphere, sp);
+    checkKeys(*sphere, sp, {"center", "radius"});
+    o.shape = SceneObject::Shape::Sphere;
+    const Json* c = member(*sphere, "center");
+    const Json* r = member(*sphere, "radius");
+    if (!c || !r) fail(sp, "needs \"center\" and \"radius\"");
+    o.center = readVector<3>(*c, child(sp, "center"));
+    o.radius = readNumber(*r, child(sp, "radius"));
+  }
+  if (const Json* v = member(j, "albedo")) o.albedo = readRgb(*v, child(path, "albedo"));
+  return o;
+}
+
+void parseObjects(const Json& j, std::vector<SceneObject>& objects) {
+  if (!j.is_array()) fail("objects", "expected an array of objects, got " + describe(j));
+  if (j.size() > limits().maxObjects)
+    fail("objects", "at most " + std::to_string(limits().maxObjects) + " objects, got " + std::to_string(j.size()));
+  objects.clear();
+  for (size_t i = 0; i < j.size(); ++i) objects.push_back(parseObject(j[i], child("objects", i)));
+}
+
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
@@ -518,7 +559,7 @@ Scene parseScene(const std::string& jsonText) {
   try {
     const Json doc = parseDocument(jsonText);
     if (!doc.is_object()) fail("", "expected a JSON object at the top level, got " + describe(doc));
-    checkKeys(doc, "", {"camera", "sun", "water", "surface", "sky", "floor", "render"});
+    checkKeys(doc, "", {"camera", "sun", "water", "surface", "sky", "floor", "objects", "render"});
     Scene scene;
     if (const Json* v = member(doc, "camera")) parseCamera(*v, scene.camera);
     if (const Json* v = member(doc, "sun")) parseSun(*v, scene.sun);
@@ -526,6 +567,7 @@ Scene parseScene(const std::string& jsonText) {
     if (const Json* v = member(doc, "surface")) parseSurface(*v, scene.surface);
     if (const Json* v = member(doc, "sky")) parseSky(*v, scene.sky);
     if (const Json* v = member(doc, "floor")) parseFloor(*v, scene.floor.emplace());
+    if (const Json* v = member(doc, "objects")) parseObjects(*v, scene.objects);
     if (const Json* v = member(doc, "render")) parseRender(*v, scene.render);
     validateScene(scene);
     return scene;

@@ -309,6 +309,60 @@ void validateFloor(const Floor& f, const Scene& s) {
                               " m) is below the floor at z = " + fmt(-f.depth) + " m");
 }
 
+// Opaque solids wholly below the lowest possible surface point, the camera outside every one.
+void validateObjects(const Scene& s) {
+  if (s.objects.size() > limits().maxObjects)
+    fail("objects", "at most " + std::to_string(limits().maxObjects) + " objects, got " + std::to_string(s.objects.size()));
+  double crest = 0.0;
+  for (const Wave& w : s.surface.waves) crest += w.amplitude;
+  const Vec3& e = s.camera.position;
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    const SceneObject& o = s.objects[i];
+    const std::string path = child("objects", i);
+    double top = 0.0;
+    bool inside = false;
+    if (o.shape == SceneObject::Shape::Box) {
+      for (int a = 0; a < 3; ++a) {
+        checkFinite(child(child(path, "box"), "min"), o.min[a]);
+        checkFinite(child(child(path, "box"), "max"), o.max[a]);
+        if (!(std::abs(o.min[a]) <= kMaxCoordinate && std::abs(o.max[a]) <= kMaxCoordinate))
+          fail(child(path, "box"), "coordinates must be within 1e5 m");
+        if (!(o.min[a] < o.max[a])) fail(child(path, "box"), "min must be below max on every axis, got " + fmt(o.min) + " and " + fmt(o.max));
+      }
+      top = o.max[2];
+      inside = e[0] >= o.min[0] && e[0] <= o.max[0] && e[1] >= o.min[1] && e[1] <= o.max[1] && e[2] >= o.min[2] && e[2] <= o.max[2];
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        checkFinite(child(child(path, "sphere"), "center"), o.center[a]);
+        if (!(std::abs(o.center[a]) <= kMaxCoordinate)) fail(child(child(path, "sphere"), "center"), "coordinates must be within 1e5 m");
+      }
+      checkInterval(child(child(path, "sphere"), "radius"), o.radius, 0.0, false, kMaxDistance, true, "m");
+      top = o.center[2] + o.radius;
+      const double dx = e[0] - o.center[0], dy = e[1] - o.center[1], dz = e[2] - o.center[2];
+      inside = dx * dx + dy * dy + dz * dz <= o.radius * o.radius;
+    }
+    if (!(top < -crest))
+      fail(path, "must lie wholly below the lowest possible surface point z = " + fmt(-crest) + " m (its top is at z = " + fmt(top) + " m)");
+    if (inside) fail(path, "the camera (" + fmt(e) + ") is inside it");
+    for (size_t k = 0; k < s.camera.keyframes.size(); ++k) {
+      const Vec3& p = s.camera.keyframes[k].position;
+      const bool in = o.shape == SceneObject::Shape::Box
+                          ? p[0] >= o.min[0] && p[0] <= o.max[0] && p[1] >= o.min[1] && p[1] <= o.max[1] && p[2] >= o.min[2] && p[2] <= o.max[2]
+                          : (p[0] - o.center[0]) * (p[0] - o.center[0]) + (p[1] - o.center[1]) * (p[1] - o.center[1]) +
+                                    (p[2] - o.center[2]) * (p[2] - o.center[2]) <=
+                                o.radius * o.radius;
+      if (in) fail(path, "camera.keyframes[" + std::to_string(k) + "] (" + fmt(p) + ") is inside it");
+    }
+    for (const double a : o.albedo)
+      if (!(a >= 0.0 && a <= 1.0)) fail(child(path, "albedo"), "must be in [0, 1] in every channel, got " + fmt(o.albedo));
+  }
+  if (!s.objects.empty()) {
+    if (s.render.method == Method::Conventional) fail("objects", "render.method \"conventional\" draws no objects; use \"proposed\" or \"reference\"");
+    if (s.render.method == Method::Proposed && s.render.decomposition == Decomposition::Tetrahedra)
+      fail("objects", "render.decomposition \"tetrahedra\" draws no objects; use \"volumes\"");
+  }
+}
+
 void validateRender(const Render& r) {
   checkInterval("render.max_distance", r.maxDistance, 0.0, false, kMaxDistance, true, "m");
   checkInterval("render.tolerance", r.tolerance, 1e-30, true, 0.1, true, "");
@@ -340,6 +394,7 @@ void validateScene(const Scene& s) {
     if (s.render.method == Method::Proposed && s.render.decomposition == Decomposition::Tetrahedra)
       fail("floor", "render.decomposition \"tetrahedra\" draws no floor; use \"volumes\"");
   }
+  validateObjects(s);
   validateRender(s.render);
 }
 

@@ -154,6 +154,25 @@ std::string sceneToJson(const Scene& s) {
     floor["albedo"] = numbers(s.floor->albedo);
     doc["floor"] = floor;
   }
+  if (!s.objects.empty()) {
+    OJson objects = OJson::array();
+    for (const SceneObject& o : s.objects) {
+      OJson obj = OJson::object();
+      OJson shape = OJson::object();
+      if (o.shape == SceneObject::Shape::Box) {
+        shape["min"] = numbers(o.min);
+        shape["max"] = numbers(o.max);
+        obj["box"] = shape;
+      } else {
+        shape["center"] = numbers(o.center);
+        shape["radius"] = o.radius;
+        obj["sphere"] = shape;
+      }
+      obj["albedo"] = numbers(o.albedo);
+      objects.push_back(obj);
+    }
+    doc["objects"] = objects;
+  }
   doc["render"] = renderJson(s.render);
 
   std::string out;

@@ -1,0 +1,116 @@
+// Submerged objects (scene key "objects": boxes and spheres): view rays end on them, they shadow
+// the shafts, the floor and each other, and they receive the refracted sunlight. On flat water
+// against the independent closed form (tests/support/closed_form.cpp); on waves against the CPU
+// reference, which tests the visibility of every point along its own beam.
+#include <gtest/gtest.h>
+
+#include "closed_form.h"
+#include "gpu_fixture.h"
+#include "image_stats.h"
+#include "lightshafts/reference.h"
+
+namespace lightshafts::testing {
+namespace {
+
+struct ObjectsCase {
+  const char* name;
+  Vec3 eye, lookAt;
+  bool ambient;
+};
+
+const ObjectsCase kCases[] = {
+    {"AcrossTheShadows", {0, -6, -8}, {5, 0, -9}, false},
+    {"UpAtTheBoxAgainstSnellsWindow", {5.5, 0.3, -11}, {5, 0, -5}, true},
+    {"DownAtTheFloor", {1, 0, -6}, {4, 0.5, -12}, false},
+    {"AcrossWithAmbientAndSky", {-2, 3, -6}, {8, 0, -7}, true},
+};
+
+// The example: a floor 12 m down, a box and a sphere, the sun 30 degrees from the zenith.
+Scene objectsScene(const ObjectsCase& c) {
+  Scene s;
+  s.camera.position = c.eye;
+  s.camera.lookAt = c.lookAt;
+  s.camera.width = 96;
+  s.camera.height = 64;
+  s.sun.zenithDeg = 30;
+  s.sun.azimuthDeg = 0;
+  s.sun.irradiance = {1000, 900, 800};
+  s.water.absorption = {0.08, 0.04, 0.03};
+  s.water.scattering = {0.03, 0.04, 0.05};
+  s.water.phase = PhaseModel::HenyeyGreenstein;
+  s.water.g = 0.8;
+  s.water.ambient = c.ambient ? Rgb{2, 3, 4} : Rgb{0, 0, 0};
+  s.sky.radiance = c.ambient ? Rgb{20, 30, 40} : Rgb{0, 0, 0};
+  s.surface.size = 200;
+  s.surface.center = {0, 0};
+  s.surface.resolution = 9;
+  s.floor = Floor{12.0, {0.6, 0.55, 0.45}};
+  SceneObject box;
+  box.shape = SceneObject::Shape::Box;
+  box.min = {4, -1, -7};
+  box.max = {6, 1, -5};
+  box.albedo = {0.3, 0.3, 0.3};
+  SceneObject sphere;
+  sphere.shape = SceneObject::Shape::Sphere;
+  sphere.center = {8, 2, -6};
+  sphere.radius = 1.5;
+  sphere.albedo = {0.5, 0.5, 0.5};
+  s.objects = {box, sphere};
+  return s;
+}
+
+class FlatObjects : public GpuTest, public ::testing::WithParamInterface<ObjectsCase> {};
+
+// Measured: see docs/accuracy.md, "Objects".
+TEST_P(FlatObjects, MatchTheClosedForm) {
+  const ObjectsCase& c = GetParam();
+  const Scene s = objectsScene(c);
+  const FlatComparison cmp = renderedAgainstFlatClosedForm(s);
+  const ErrorStats& st = cmp.stats;
+  std::printf("[ objects ] %s: %s\n", c.name, st.describe().c_str());
+  ASSERT_GT(st.pixels, cmp.frame.image.pixelCount() / 4) << st.describe();
+  EXPECT_LE(st.median, 2e-3) << st.describe();
+  EXPECT_LE(st.p99, 2e-2) << st.describe();
+}
+
+INSTANTIATE_TEST_SUITE_P(Views, FlatObjects, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<ObjectsCase>& i) { return std::string(i.param.name); });
+
+// The objects darken the shafts behind them (their shadows) and end the rays that meet them: the
+// image with them differs from the one without, and the closed form says where.
+TEST_F(GpuTest, ObjectsShadowTheShafts) {
+  Scene s = objectsScene(kCases[0]);
+  s.floor.reset();
+  const ImageRgb with = renderGpu(s).image;
+  s.objects.clear();
+  const ImageRgb without = renderGpu(s).image;
+  EXPECT_LT(imageMean(with), 0.99 * imageMean(without));
+}
+
+// Waves: shadows along every beam's own direction (the reference) against the GPU's per-piece
+// mean direction. Measured: see docs/accuracy.md, "Objects".
+TEST_F(GpuTest, ObjectsOnWavesMatchTheReference) {
+  Scene s = smallDefaultScene(96, 64, 32);
+  s.camera.position = {0, 0, -3};
+  s.camera.lookAt = {6, 0, -6};
+  s.floor = Floor{10.0, {0.6, 0.55, 0.45}};
+  SceneObject box;
+  box.min = {4, -1, -7};
+  box.max = {6, 1, -5};
+  SceneObject sphere;
+  sphere.shape = SceneObject::Shape::Sphere;
+  sphere.center = {7, 2.5, -4};
+  sphere.radius = 1.2;
+  s.objects = {box, sphere};
+  const ImageRgb gpu = renderGpu(s).image;
+  ReferenceOptions ro;
+  ro.relativeTolerance = 1e-3;
+  const ImageRgb ref = renderReference(s, ro).image;
+  const ErrorStats st = compareImages(gpu, ref, 0.01);
+  std::printf("[ objects ] waves vs reference: %s\n", st.describe().c_str());
+  EXPECT_LE(st.relRmse, 0.05) << st.describe();
+  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.01) << st.describe();
+}
+
+}  // namespace
+}  // namespace lightshafts::testing
