@@ -6,7 +6,6 @@
 #include "closed_form.h"
 #include "gpu_fixture.h"
 #include "image_stats.h"
-#include "lightshafts/reference.h"
 
 namespace lightshafts::testing {
 namespace {
@@ -89,12 +88,7 @@ TEST_F(GpuTest, FloorCausticsMatchTheReference) {
   s.camera.position = {0, 0, -2};
   s.camera.lookAt = {4, 0, -8};
   s.floor = Floor{6.0, {0.6, 0.55, 0.45}};
-  const ImageRgb gpu = renderGpu(s).image;
-  ReferenceOptions ro;
-  ro.relativeTolerance = 1e-3;
-  const ImageRgb ref = renderReference(s, ro).image;
-  const ErrorStats st = compareImages(gpu, ref, 0.01);
-  std::printf("[ floor ] caustics vs reference: %s\n", st.describe().c_str());
+  const ErrorStats st = renderedAgainstReference(s, "floor caustics");
   EXPECT_LE(st.relRmse, 0.01) << st.describe();
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
 }

@@ -7,7 +7,6 @@
 #include "closed_form.h"
 #include "gpu_fixture.h"
 #include "image_stats.h"
-#include "lightshafts/reference.h"
 
 namespace lightshafts::testing {
 namespace {
@@ -61,7 +60,8 @@ Scene objectsScene(const ObjectsCase& c) {
 
 class FlatObjects : public GpuTest, public ::testing::WithParamInterface<ObjectsCase> {};
 
-// Measured: see docs/accuracy.md, "Objects".
+// Measured: median <= 1.0e-6, p99 <= 1.8e-5 in every view (docs/accuracy.md, "Objects"); the
+// issue's bounds are 0.2 % and 2 %.
 TEST_P(FlatObjects, MatchTheClosedForm) {
   const ObjectsCase& c = GetParam();
   const Scene s = objectsScene(c);
@@ -88,7 +88,7 @@ TEST_F(GpuTest, ObjectsShadowTheShafts) {
 }
 
 // Waves: shadows along every beam's own direction (the reference) against the GPU's per-piece
-// mean direction. Measured: see docs/accuracy.md, "Objects".
+// mean direction. Measured: relative RMSE 0.26 %, means within 0.09 % (docs/accuracy.md, "Objects").
 TEST_F(GpuTest, ObjectsOnWavesMatchTheReference) {
   Scene s = smallDefaultScene(96, 64, 32);
   s.camera.position = {0, 0, -3};
@@ -102,14 +102,9 @@ TEST_F(GpuTest, ObjectsOnWavesMatchTheReference) {
   sphere.center = {7, 2.5, -4};
   sphere.radius = 1.2;
   s.objects = {box, sphere};
-  const ImageRgb gpu = renderGpu(s).image;
-  ReferenceOptions ro;
-  ro.relativeTolerance = 1e-3;
-  const ImageRgb ref = renderReference(s, ro).image;
-  const ErrorStats st = compareImages(gpu, ref, 0.01);
-  std::printf("[ objects ] waves vs reference: %s\n", st.describe().c_str());
-  EXPECT_LE(st.relRmse, 0.05) << st.describe();
-  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.01) << st.describe();
+  const ErrorStats st = renderedAgainstReference(s, "objects on waves");
+  EXPECT_LE(st.relRmse, 0.01) << st.describe();
+  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 #include "gpu_fixture.h"
 
+#include <cstdio>
 #include <cstdlib>
 
 #include "closed_form.h"
+#include "lightshafts/reference.h"
 
 namespace lightshafts::testing {
 
@@ -38,6 +40,15 @@ FlatComparison renderedAgainstFlatClosedForm(const Scene& scene) {
   EXPECT_TRUE(allNonNegative(c.frame.image));
   c.stats = compareImages(c.frame.image, c.expected, 0.01);
   return c;
+}
+
+ErrorStats renderedAgainstReference(const Scene& scene, const char* label) {
+  const ImageRgb gpu = renderGpu(scene).image;
+  ReferenceOptions ro;
+  ro.relativeTolerance = 1e-3;
+  const ErrorStats st = compareImages(gpu, renderReference(scene, ro).image, 0.01);
+  std::printf("[ %s ] against the reference: %s\n", label, st.describe().c_str());
+  return st;
 }
 
 void GpuTest::SetUp() {

@@ -31,6 +31,10 @@ struct FlatComparison {
 };
 FlatComparison renderedAgainstFlatClosedForm(const Scene& scene);
 
+// Renders `scene` on the GPU (fresh renderer) and with the CPU reference (relative tolerance 1e-3)
+// and compares them (pixels above 1% of the reference's peak); prints the statistics under `label`.
+ErrorStats renderedAgainstReference(const Scene& scene, const char* label);
+
 // Test fixture: records the validation count at SetUp and asserts it unchanged at TearDown.
 class GpuTest : public ::testing::Test {
  protected:
