@@ -133,6 +133,21 @@ TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
   EXPECT_GT(moved.mean, 4.0 * same.mean + 0.05) << "t=0: mean " << moved.mean << ", t=0.5: mean " << same.mean;
 }
 
+// While the waves run the viewer draws the interactive budget (here a grid of at most 8 vertices
+// per side), paused the scene's own: the summary line says which, and only the budget differs
+// between the two images (--time-step 0: the waves run but stay where they are).
+TEST_F(ViewCli, MovingFramesUseTheInteractiveBudget) {
+  LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
+  const std::string moving = path("moving.png"), still = path("still.png");
+  const std::string common = " --frames 3 --exposure 0.01 --moving-resolution 8" + std::string(kScene);
+  LIGHTSHAFTS_VIEW_OR_SKIP(m, "--screenshot " + moving + " --time-step 0" + common);
+  LIGHTSHAFTS_VIEW_OR_SKIP(f, "--paused --screenshot " + still + common);
+  EXPECT_NE(m.out.find("(moving budget)"), std::string::npos) << m.out;
+  EXPECT_NE(f.out.find("(full budget)"), std::string::npos) << f.out;
+  const Diff d = diff(lightshafts::tools::readImage(moving), lightshafts::tools::readImage(still));
+  EXPECT_GT(d.mean, 0.5) << "the 8^2 grid drew the same image as the scene's";
+}
+
 // Device loss (VK_LAYER_LIGHTSHAFTS_fault, tests/fault_layer) at the viewer's second submission:
 // exit 1 with one line naming VK_ERROR_DEVICE_LOST, no screenshot, within a time bound.
 TEST_F(ViewCli, DeviceLossExits1WithOneLine) {
