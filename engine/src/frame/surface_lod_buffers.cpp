@@ -15,10 +15,10 @@ constexpr VkBufferUsageFlags kUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 // smaller: a thumbnail draws the volumes of the standard frame, so its light is the big image's
 // (a 48 x 32 image of steep waves lost 14 % of its mean at 16 of its own pixels).
 constexpr double kLodMinLines = 480.0;
-// With a floor the budget is at most this many pixels: the floor shows the refraction field's
-// caustic pattern directly, not averaged along a view ray through hundreds of volumes (the
-// floor-caustics view of docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against full detail,
-// 16 add 17 %; 4 coarsen nothing there).
+// With receivers (a floor, objects) the budget is at most this many pixels: a receiver shows the
+// refraction field's caustic pattern directly, not averaged along a view ray through hundreds of
+// volumes (the floor-caustics view of docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against
+// full detail, 16 add 17 %; 4 coarsen nothing there).
 constexpr double kFloorLodPixels = 4.0;
 
 lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
@@ -32,7 +32,8 @@ lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
   in.eye = scene.camera.position;
   in.refraction = refractSunlight({0, 0, 1}, model.toSun(), scene.water.ior).direction;
   in.pixelsPerRadian = std::max(double(height), kLodMinLines) / (2.0 * std::tan(0.5 * scene.camera.fovYDeg * kPi / 180.0));
-  in.maxCellPixels = scene.floor ? std::min(scene.render.lodPixels, kFloorLodPixels) : scene.render.lodPixels;
+  const bool receivers = scene.floor || !scene.objects.empty();
+  in.maxCellPixels = receivers ? std::min(scene.render.lodPixels, kFloorLodPixels) : scene.render.lodPixels;
   return in;
 }
 
