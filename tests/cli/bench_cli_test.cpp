@@ -125,6 +125,9 @@ TEST_F(BenchCli, AccuracyReportsErrorAgainstTheReferenceAndAParetoFront) {
   }
   EXPECT_EQ(frames, 2);
   EXPECT_GE(pareto, 1);
+  // The first configuration is the baseline of "vs first": its own error against itself is 0.
+  EXPECT_EQ(j["benchmarks"][0]["relative_rmse_vs_first"].get<double>(), 0.0);
+  EXPECT_GT(j["benchmarks"][1]["relative_rmse_vs_first"].get<double>(), 0.0) << "gauss2 draws another image than the closed form";
   EXPECT_NE(j["context"]["lightshafts_reference"].get<std::string>().find("CPU reference"), std::string::npos);
 }
 
@@ -165,6 +168,10 @@ TEST_F(BenchCli, BadFlagsAndImpossibleSweepsExit2WithOneLineAndNoOutput) {
       {"--reps 0", "reps"},
       {"--preset nowhere", "preset"},
       {"--sweep method=reference", "method"},
+      {"--sweep lod_pixels=-1", "lod_pixels"},
+      {"--sweep floor=abc", "floor"},
+      {"--sweep floor=-1", "floor"},
+      {"--sweep objects=maybe", "objects"},
       {"--frobnicate", "frobnicate"},
   };
   for (const auto& [args, key] : cases) {
