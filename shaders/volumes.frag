@@ -19,6 +19,9 @@
 layout(constant_id = kSpecQuadrature) const uint kQuadrature = 0u;
 layout(constant_id = kSpecPhase) const uint kPhase = 1u;
 layout(constant_id = kSpecTrivial) const uint kShading = kShadingFull;
+// Without objects the segment is one lit part: no per-fragment arrays (lavapipe keeps them in
+// per-lane memory, and they made the raster 1.5x slower even where they went unused).
+layout(constant_id = kSpecHasObjects) const bool kHasObjects = false;
 #include "volume.glsl"
 
 layout(location = 0) flat in uint vVolume;
@@ -202,13 +205,10 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
 // piece's mean beam direction: exact on flat water, where every ray of a volume is parallel), in
 // its lit parts; one call site of integrateSegment (compile time).
 vec3 litIntegral(float la, vec3 Ca, float lb, vec3 Cb) {
+  if (!kHasObjects) return integrateSegment(la, Ca, lb, Cb);  // the specialisation keeps one call
   float partA[kMaxObjects + 1u], partB[kMaxObjects + 1u];
   int parts = 0;
-  if (frame.objectCount == 0u) {
-    partA[0] = la;
-    partB[0] = lb;
-    parts = 1;
-  } else {
+  {
     float sa[kMaxObjects], sb[kMaxObjects];
     int n = 0;
     vec3 th = normalize(gT0 + gT1 + gT2);
@@ -337,7 +337,7 @@ void main() {
   float lfloor = floorViewDepth(gDir);
   vec3 nObject;
   uint object;
-  float lobject = frame.objectCount > 0u ? objectsAlong(vec3(frame.eye), gDir, nObject, object) : 3.0e38;
+  float lobject = kHasObjects ? objectsAlong(vec3(frame.eye), gDir, nObject, object) : 3.0e38;
   float lreceiver = min(lfloor, lobject);
   float lend = min(min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy)), lreceiver);
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;

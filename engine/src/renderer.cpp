@@ -377,6 +377,7 @@ void Renderer::Impl::ensureVariants(bool depth) {
   sv.shading = shading;
   sv.decomposition = s.render.decomposition == Decomposition::Volumes ? 0u : 1u;
   sv.depth = depth;
+  sv.objects = !s.objects.empty();
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
     shaftsPass = std::make_shared<passes::ShaftsPass>(passCtx, info.colorFormat, sv);

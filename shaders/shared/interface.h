@@ -141,6 +141,7 @@ LIGHTSHAFTS_CONST uint kSpecHasSky = 3;      // composite: surface term present
 LIGHTSHAFTS_CONST uint kSpecHasAmbient = 4;  // composite: ambient term present
 LIGHTSHAFTS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
 LIGHTSHAFTS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading* (bench limit and count modes)
+LIGHTSHAFTS_CONST uint kSpecHasObjects = 7;  // volumes.frag: scene.objects present (their shadows split the segments)
 
 // Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
 LIGHTSHAFTS_CONST uint kShadingFull = 0u;

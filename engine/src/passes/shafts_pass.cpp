@@ -38,7 +38,8 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
   d.fragmentSpec = {{gpu::kSpecQuadrature, variant.quadrature},
                     {gpu::kSpecPhase, variant.phase},
                     {gpu::kSpecTrivial, variant.shading},
-                    {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
+                    {gpu::kSpecHasDepth, variant.depth ? 1u : 0u},
+                    {gpu::kSpecHasObjects, variant.objects ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }

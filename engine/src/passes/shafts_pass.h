@@ -14,6 +14,7 @@ struct ShaftsVariant {
   uint32_t shading = 0;     // gpu::kShading*: full, trivial (bench: constant colour), count
   uint32_t decomposition = 0;  // 0 volumes (hull fans), 1 tetrahedra (regions)
   bool depth = false;       // host depth bound: segments are cut at the scene depth
+  bool objects = false;     // scene.objects present (volumes.frag: shadows and ray ends)
   bool operator==(const ShaftsVariant&) const = default;
 };
 
