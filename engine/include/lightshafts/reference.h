@@ -64,7 +64,7 @@ struct RadianceTerms {
   Rgb shafts{};   // in-scattered sunlight
   Rgb ambient{};  // b A (1 - e^{-cL}) / c
   Rgb surface{};  // I_Q e^{-cL}, 0 unless the ray reaches the surface within max_distance
-  Rgb floor{};    // the floor's radiance e^{-cL} where the ray ends on it: refracted sunlight + ambient
+  Rgb receivers{};  // a receiver's (the floor's, an object's) radiance e^{-cL} where the ray ends on it: sunlight + ambient
   double rayLength = 0.0;      // L
   double errorEstimate = 0.0;  // estimated relative error of `shafts`
 };

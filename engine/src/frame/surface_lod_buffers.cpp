@@ -92,7 +92,6 @@ FrameLod SurfaceLodBuffers::prepare(const Scene& scene, bool enabled, uint32_t s
   out.indexed = true;
   out.volumes = uint32_t(lod_.volumes.size());
   out.blocks = uint32_t(lod_.blocks.size());
-  out.maxLevel = lod_.maxLevel;
   return out;
 }
 

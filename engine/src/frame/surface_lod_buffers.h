@@ -19,7 +19,6 @@ struct FrameLod {
   bool indexed = false;   // volumes come from the slot's LodVolumeGpu buffer
   uint32_t volumes = 0;   // volumes drawn (the grid's 2 (N-1)^2 when not indexed)
   uint32_t blocks = 0;    // coarse blocks (flux scales)
-  uint32_t maxLevel = 0;  // log2 of the largest block's side in cells
   bool replaced = false;  // a buffer was replaced: descriptors must be rewritten
 };
 

@@ -199,7 +199,7 @@ double phi(double x) {
 struct RayEnd {
   double length = 0;
   bool surface = false;
-  bool floor = false;  // the ray ends on a receiver: the floor (object < 0) or scene.objects[object]
+  bool receiver = false;  // the ray ends on a receiver: the floor (object < 0) or scene.objects[object]
   int object = -1;
   Vec3 normal{0, 0, 1};  // the receiver's outward normal
   Rgb albedo{};
@@ -256,7 +256,7 @@ void endAtReceivers(const Scene& sc, const Vec3& e, const Vec3& v, RayEnd& end) 
     if (l < end.length) {
       end.length = l;
       end.surface = false;
-      end.floor = true;
+      end.receiver = true;
       end.normal = {0, 0, 1};
       end.albedo = sc.floor->albedo;
     }
@@ -267,7 +267,7 @@ void endAtReceivers(const Scene& sc, const Vec3& e, const Vec3& v, RayEnd& end) 
     if (hitObject(sc.objects[i], e, v, t, n) && t < end.length) {
       end.length = t;
       end.surface = false;
-      end.floor = true;  // a receiver
+      end.receiver = true;
       end.object = int(i);
       end.normal = n;
       end.albedo = sc.objects[i].albedo;
@@ -374,7 +374,7 @@ class PixelIntegrator {
  private:
   Vec3 viewDirection(uint32_t i, uint32_t j) const;
   void addAmbientAndSurface(const RayEnd& end, RadianceTerms& out) const;
-  void addFloorSunlight(const RayEnd& end, RadianceTerms& out) const;
+  void addReceiverSunlight(const RayEnd& end, RadianceTerms& out) const;
   void collectPanels(double shaftLen);
   void addChunk(uint32_t chunk, double len);
   Piece chunkPiece(const Volume& v, uint32_t index) const;
@@ -650,16 +650,16 @@ void PixelIntegrator::addAmbientAndSurface(const RayEnd& end, RadianceTerms& out
     const Rgb iq = surfaceRadiance(m_, v_, m_.surface->normal(q[0], q[1]));
     for (int k = 0; k < 3; ++k) out.surface[k] = iq[k] * std::exp(-o.c[k] * len);
   }
-  if (end.floor) {  // Lambertian under the deep water's ambient radiance b A / c from every direction
+  if (end.receiver) {  // Lambertian under the deep water's ambient radiance b A / c from every direction
     for (int k = 0; k < 3; ++k)
-      out.floor[k] += o.b[k] > 0.0 ? end.albedo[k] * o.b[k] * sc.water.ambient[k] / o.c[k] * std::exp(-o.c[k] * len) : 0.0;
+      out.receivers[k] += o.b[k] > 0.0 ? end.albedo[k] * o.b[k] * sc.water.ambient[k] / o.c[k] * std::exp(-o.c[k] * len) : 0.0;
   }
 }
 
 // The refracted sunlight on the floor point y = e + len v: every beam through y (every preimage of y
 // in every volume chunk the ray meets: several where volumes overlap past a caustic focus) adds
 // (albedo / pi) E_perp(y) max(0, -t_hat.z), attenuated along the beam and back to the eye.
-void PixelIntegrator::addFloorSunlight(const RayEnd& end, RadianceTerms& out) const {
+void PixelIntegrator::addReceiverSunlight(const RayEnd& end, RadianceTerms& out) const {
   const Optics& o = m_.optics;
   const double len = end.length;
   const Rgb& albedo = end.albedo;
@@ -676,7 +676,7 @@ void PixelIntegrator::addFloorSunlight(const RayEnd& end, RadianceTerms& out) co
       if (!(facing > 0.0) || shadowedAt(m_.scene, y, f.tHat, end.object)) continue;
       const double value = f.irradiance * facing / kPi;
       const double path = s[k] * f.tLength + len;
-      for (int q = 0; q < 3; ++q) out.floor[q] += albedo[q] * o.eSun[q] * value * std::exp(-o.c[q] * path);
+      for (int q = 0; q < 3; ++q) out.receivers[q] += albedo[q] * o.eSun[q] * value * std::exp(-o.c[q] * path);
     }
   }
 }
@@ -790,10 +790,10 @@ RadianceTerms PixelIntegrator::run(uint32_t i, uint32_t j, double relTol) {
   // the analytic surface dips below the mesh the light between the two still counts
   // (docs/conventions.md). The ambient and surface terms above use the analytic surface. The floor
   // ends the shafts too.
-  const double shaftLen = end.floor ? end.length : m_.scene.render.maxDistance;
+  const double shaftLen = end.receiver ? end.length : m_.scene.render.maxDistance;
   if (!(end.length > 0.0) || m_.bvh.empty()) return out;
   collectPanels(shaftLen);
-  if (end.floor) addFloorSunlight(end, out);
+  if (end.receiver) addReceiverSunlight(end, out);
   if (panels_.empty()) return out;
   refine(firstPass(), relTol);
   addShafts(out);
@@ -826,7 +826,7 @@ ReferenceResult renderReference(const Scene& scene, const ReferenceOptions& opti
         for (uint32_t i = 0; i < w; ++i) {
           const RadianceTerms t = integrator.run(i, j, options.relativeTolerance);
           float* px = result.image.at(i, j);
-          for (int k = 0; k < 3; ++k) px[k] = float(t.shafts[k] + t.ambient[k] + t.surface[k] + t.floor[k]);
+          for (int k = 0; k < 3; ++k) px[k] = float(t.shafts[k] + t.ambient[k] + t.surface[k] + t.receivers[k]);
           maxErr = std::max(maxErr, t.errorEstimate);
         }
         rowError[j] = maxErr;
