@@ -48,6 +48,7 @@ void main() {
     lout = lend;
   }
   loadVolume(vVolume);
+  loadMedium();
   float segment = (lout - lin) * gRayScale;
   vec3 radiance = vec3(0.0);
   if (kQuadrature == 0u) {

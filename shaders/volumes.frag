@@ -2,8 +2,9 @@
 // Shafts pass for render.decomposition = "volumes", fragment stage: the in-scattered sunlight of
 // one volume piece (hulls.comp) along this pixel's ray.
 //
-// The piece [s0, s1] of illumination volume v is read from the surface buffer by volume id. The
-// ray is intersected with the piece's exact boundary: the two caps (triangles, Moller-Trumbore)
+// The piece [s0, s1] of illumination volume v arrives as flat inputs (volumes.vert read it from the
+// surface buffer by volume id, with the frame's constants: shared/piece_inputs.glsl). The ray is
+// intersected with the piece's exact boundary: the two caps (triangles, Moller-Trumbore)
 // and the three ruled side faces (bilinear patches between neighbouring refraction vectors, the
 // ray/patch test of Reshetov, "Cool Patches", Ray Tracing Gems 2019). Each hit carries its volume
 // coordinates C = (w1, w2, s) and whether the ray leaves there (outward normal); walking the hits
@@ -24,9 +25,7 @@ layout(constant_id = kSpecTrivial) const uint kShading = kShadingFull;
 layout(constant_id = kSpecHasObjects) const bool kHasObjects = false;
 #include "volume.glsl"
 
-layout(location = 0) flat in uint vVolume;
-layout(location = 1) flat in vec2 vSRange;
-layout(location = 2) flat in uint vFlags;
+#include "piece_inputs.glsl"
 layout(location = 0) out vec4 outColor;
 
 vec3 gA[3];  // surface vertices relative to the eye: corner k at s is gA[k] + s gT[k]
@@ -172,7 +171,7 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
   float Ga = max(ga.g, 1e-30), Gb = max(gb.g, 1e-30);
   float Da = min(crossSectionAt(Ca.z), 1e30), Db = min(crossSectionAt(Cb.z), 1e30);
   float logChange = max(abs(log(Gb / Ga)), abs(log(Db / Da)));
-  float focusPieces = logChange / log(1.0 + frame.focusTolerance);
+  float focusPieces = logChange / log(1.0 + pT2.w);
   float pieces = max(abs(Cb.z - Ca.z) / gShapeStep, focusPieces);
   uint m = uint(clamp(ceil(pieces), 1.0, float(kMaxSubSegments)));
   bool graded = focusPieces > 1.0 && abs(Gb - Ga) > 1e-6 * max(Ga, Gb);
@@ -252,29 +251,36 @@ vec3 litIntegral(float la, vec3 Ca, float lb, vec3 Cb) {
   return radiance;
 }
 
-// The fragment's ray and its piece: corners relative to the eye, refraction vectors, the step
-// sizes and the cross-section polynomial (globals g*).
+// The fragment's ray and its piece (globals g*), from the flat inputs volumes.vert prepared: the
+// corners relative to the eye, refraction vectors, the step sizes and the cross-section polynomial.
 void setUpPiece() {
-  gDir = pixelRay(gl_FragCoord.xy);
+  float qx = (2.0 * gl_FragCoord.x * pDpoly.w - 1.0) * pForward.w;  // pixelRay's terms
+  float qy = (1.0 - 2.0 * gl_FragCoord.y * pF.w) * pRight.w;
+  gDir = pForward.xyz + qx * pRight.xyz + qy * pUp.xyz;
   gRayScale = length(gDir);
   gView = gDir / gRayScale;
-  loadVolume(vVolume);
-  gSLo = vSRange.x;
-  gSHi = vSRange.y;
-  vec3 eye = frame.eye;
-  gA[0] = gS0 - eye;
-  gA[1] = gS0 + gE1 - eye;
-  gA[2] = gS0 + gE2 - eye;
+  gA[0] = pA0.xyz;
+  gA[1] = pA1.xyz;
+  gA[2] = pA2.xyz;
+  gSLo = pA0.w;
+  gSHi = pA1.w;
+  gInvC0 = pA2.w;
+  gT0 = pT0.xyz;
+  gT1 = pT1.xyz;
+  gT2 = pT2.xyz;
   gT[0] = gT0;
   gT[1] = gT1;
   gT[2] = gT2;
+  gEpsScale = pT0.w;
+  gShapeStep = pT1.w;
+  gE1 = pE1.xyz;
+  gE2 = pE2.xyz;
+  gF = pF.xyz;
+  gDpoly = pDpoly.xyz;
+  gSunScatter = pSunScatter.xyz;
+  gExtinction = pExtinction;
+  gHgG = pE1.w;
   gAffine = gT0 == gT1 && gT1 == gT2;
-  float spread = max(max(distance(gT0, gT1), distance(gT1, gT2)), distance(gT0, gT2));
-  float edge = (length(gE1) + length(gE2) + distance(gE1, gE2)) / 3.0;
-  gShapeStep = spread > 0.0 ? frame.shapeTolerance * edge / spread : 1e30;
-  vec3 tb = normalize(gT0 + gT1 + gT2), d1 = gT1 - gT0, d2 = gT2 - gT0;
-  gDpoly = vec3(dot(cross(gE1, gE2), tb), dot(cross(gE1, d2) + cross(d1, gE2), tb), dot(cross(d1, d2), tb));
-
 }
 
 // The ray against the piece's exact faces: its two caps and three bilinear side patches.
@@ -284,7 +290,7 @@ void intersectPiece() {
   capHit(lo0, lo1, lo2, gSLo, (hi0 + hi1 + hi2) / 3.0);
   capHit(hi0, hi1, hi2, gSHi, (lo0 + lo1 + lo2) / 3.0);
   // One call site for the patch test (a loop bound the compiler cannot see: compile time).
-  for (uint f = 0u; f < 3u + frame.opaqueZero; ++f) {
+  for (uint f = 0u; f < 3u + pFlags.y; ++f) {
     bool f0 = f == 0u, f1 = f == 1u;
     sideHits(f0 ? gA[0] : f1 ? gA[1] : gA[2], f0 ? gT0 : f1 ? gT1 : gT2,
              f0 ? gA[1] : f1 ? gA[2] : gA[0], f0 ? gT1 : f1 ? gT2 : gT0,
@@ -301,8 +307,8 @@ void intersectPiece() {
 void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
-  bool eyeInside = (vFlags & kFlagEyeEntry) != 0u;
-  if ((vFlags & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
+  bool eyeInside = (pFlags.x & kFlagEyeEntry) != 0u;
+  if ((pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
     float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
     eyeInside = pieceContains(gA, gT, gSLo, gSHi, (kEyeProbe * size / gRayScale) * gDir, 0.0, cIn);
   }
@@ -334,12 +340,12 @@ void main() {
   // The ray ends at the max render distance, at the host's geometry, on the floor or on an object
   // (lambda is the view depth). Where a receiver (the floor, an object) ends it inside this piece,
   // the piece's beam lights the receiver there.
-  float lfloor = floorViewDepth(gDir);
+  float lfloor = floorViewDepthAt(gDir, pUp.w, pSunScatter.w);
   vec3 nObject;
   uint object;
   float lobject = kHasObjects ? objectsAlong(vec3(frame.eye), gDir, nObject, object) : 3.0e38;
   float lreceiver = min(lfloor, lobject);
-  float lend = min(min(frame.maxDistance / gRayScale, hostViewDepth(gl_FragCoord.xy)), lreceiver);
+  float lend = min(min(pE2.w / gRayScale, hostViewDepth(gl_FragCoord.xy)), lreceiver);
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
   vec3 radiance = vec3(0.0);
   if (crossed && kShading == kShadingFull) {

@@ -13,10 +13,11 @@ const float kPi = 3.14159265358979;
 
 // The view depth at which the ray lambda d (d: a pixel ray, forward . d = 1, from the eye) meets
 // the floor z = -frame.floorDepth, or a huge value where there is no floor or the ray rises.
-float floorViewDepth(vec3 d) {
-  if (!(frame.floorDepth > 0.0) || !(d.z < 0.0)) return 3.0e38;
-  return max(-(frame.floorDepth + frame.eye.z) / d.z, 0.0);
+float floorViewDepthAt(vec3 d, float floorDepth, float eyeZ) {
+  if (!(floorDepth > 0.0) || !(d.z < 0.0)) return 3.0e38;
+  return max(-(floorDepth + eyeZ) / d.z, 0.0);
 }
+float floorViewDepth(vec3 d) { return floorViewDepthAt(d, frame.floorDepth, frame.eye.z); }
 
 // ---- surface ----------------------------------------------------------------------------------
 struct Wave {

@@ -15,6 +15,16 @@ vec3 gS0, gE1, gE2, gT0, gT1, gT2, gF;
 float gInvC0, gEpsScale;
 vec3 gView;
 float gRayScale;
+// The medium as lightAt reads it: sun irradiance times scattering, extinction and HG g
+// (loadMedium from the frame block; volumes.frag from its flat inputs instead).
+vec3 gSunScatter, gExtinction;
+float gHgG;
+
+void loadMedium() {
+  gSunScatter = frame.sunIrradiance * frame.scattering;
+  gExtinction = frame.extinction;
+  gHgG = frame.hgG;
+}
 
 void loadVolume(uint volume) {
   uvec3 idx = volumeVertices(volume);
@@ -58,9 +68,9 @@ void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
   vec3 th;
   float irradiance, path;
   beamAt(C, th, irradiance, path);
-  float p = phaseFunction(-dot(th, gView), kPhase, frame.hgG);
-  G = frame.sunIrradiance * frame.scattering * (p * irradiance);
-  a = frame.extinction * (path + lambda * gRayScale);
+  float p = phaseFunction(-dot(th, gView), kPhase, gHgG);
+  G = gSunScatter * (p * irradiance);
+  a = gExtinction * (path + lambda * gRayScale);
 }
 
 // A receiver (the floor, or object `id`; kNoObject for the floor) where the view ray ends on it at
