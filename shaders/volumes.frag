@@ -164,6 +164,8 @@ vec3 gaussSubSegment(float l0, vec3 C0, float l1, vec3 C1) {
 // are graded so that it changes by the same factor over each sub-segment (1 / G taken as linear
 // along the ray), where uniform nodes would overshoot near the focus. In closed form each
 // sub-segment takes the light as linear times exponential between its exact end values.
+// Most segments need one sub-segment: the interior nodes are a loop that lanes needing none do not
+// enter (LIGHTSHAFTS_RARELY's reason), the last sub-segment is taken by every lane after it.
 vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
   vec3 ga, aa, gb, ab;
   lightAt(Ca, la, ga, aa);
@@ -175,19 +177,19 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
   float pieces = max(abs(Cb.z - Ca.z) / gShapeStep, focusPieces);
   uint m = uint(clamp(ceil(pieces), 1.0, float(kMaxSubSegments)));
   bool graded = focusPieces > 1.0 && abs(Gb - Ga) > 1e-6 * max(Ga, Gb);
-  float ratio = pow(Gb / Ga, 1.0 / float(m));
   vec3 radiance = vec3(0.0);
   float l0 = la;
   vec3 C0 = Ca, g0 = ga, a0 = aa;
-  float Gk = Ga;
-  for (uint k = 1u; k <= m; ++k) {
+  float Gk = Ga, ratio = 1.0;
+  for (uint k = 1u; k < m; ++k) {
+    if (k == 1u) ratio = pow(Gb / Ga, 1.0 / float(m));
     Gk *= ratio;
     float f = graded ? clamp((1.0 / Gk - 1.0 / Ga) / (1.0 / Gb - 1.0 / Ga), 0.0, 1.0) : float(k) / float(m);
-    float l1 = k == m ? lb : mix(la, lb, f);
-    vec3 C1 = k == m ? Cb : coordsOnRay(l1, mix(Ca, Cb, f));
+    float l1 = mix(la, lb, f);
+    vec3 C1 = coordsOnRay(l1, mix(Ca, Cb, f));
     if (kQuadrature == 0u) {
-      vec3 g1 = gb, a1 = ab;
-      if (k < m) lightAt(C1, l1, g1, a1);
+      vec3 g1, a1;
+      lightAt(C1, l1, g1, a1);
       radiance += (l1 - l0) * gRayScale * linearExpIntegral(g0, g1, a0, a1);
       g0 = g1;
       a0 = a1;
@@ -197,6 +199,8 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
     l0 = l1;
     C0 = C1;
   }
+  if (kQuadrature == 0u) radiance += (lb - l0) * gRayScale * linearExpIntegral(g0, gb, a0, ab);
+  else radiance += gaussSubSegment(l0, C0, lb, Cb);
   return radiance;
 }
 
@@ -308,14 +312,15 @@ void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
   bool eyeInside = (pFlags.x & kFlagEyeEntry) != 0u;
-  if ((pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
+  LIGHTSHAFTS_RARELY((pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
     float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
     eyeInside = pieceContains(gA, gT, gSLo, gSHi, (kEyeProbe * size / gRayScale) * gDir, 0.0, cIn);
   }
-  if (eyeInside) {
+  LIGHTSHAFTS_RARELY(eyeInside) {
     pieceContains(gA, gT, gSLo, gSHi, vec3(0.0), -kEyeNearMargin, cIn);
     cIn = clamp(cIn, vec3(0.0, 0.0, gSLo), vec3(1.0, 1.0, gSHi));
-  } else {
+  }
+  if (!eyeInside) {
     lIn = gInL;
     cIn = gInC;
   }
@@ -350,13 +355,13 @@ void main() {
   vec3 radiance = vec3(0.0);
   if (crossed && kShading == kShadingFull) {
     bool onReceiver = false;
-    if (lOut > lend) {
+    LIGHTSHAFTS_RARELY(lOut > lend) {  // the ray ends in this piece
       cOut = coordsOnRay(lend, mix(cIn, cOut, (lend - lIn) / (lOut - lIn)));
       lOut = lend;
       onReceiver = lend == lreceiver;
     }
     radiance = litIntegral(lIn, cIn, lOut, cOut);
-    if (onReceiver) {  // a receiver shows the beam's irradiance directly: converge its coordinates there
+    LIGHTSHAFTS_RARELY(onReceiver) {  // a receiver shows the beam's irradiance directly: converge its coordinates there
       vec3 C = cOut;
       if (!gAffine) {
         invertVolumePoint(gA, gT, lOut * gDir, C, kFloorNewtonSteps);

@@ -11,6 +11,12 @@ layout(std430, set = 0, binding = kBindingFrame) readonly buffer FrameBlock { Fr
 
 const float kPi = 3.14159265358979;
 
+// lavapipe (llvmpipe) runs both sides of every `if` under a lane mask, whatever its lanes decided,
+// but leaves a loop that no lane enters: costly work that few fragments need sits in a loop of at
+// most one pass (measured: eight light evaluations in a never-taken `if` cost 12 % of the shafts
+// raster, in such a loop nothing). On a GPU both are one branch. No break or continue inside.
+#define LIGHTSHAFTS_RARELY(cond) for (bool rarely_ = (cond); rarely_; rarely_ = false)
+
 // The view depth at which the ray lambda d (d: a pixel ray, forward . d = 1, from the eye) meets
 // the floor z = -frame.floorDepth, or a huge value where there is no floor or the ray rises.
 float floorViewDepthAt(vec3 d, float floorDepth, float eyeZ) {
