@@ -23,6 +23,10 @@ layout(constant_id = kSpecTrivial) const uint kShading = kShadingFull;
 // Without objects the segment is one lit part: no per-fragment arrays (lavapipe keeps them in
 // per-lane memory, and they made the raster 1.5x slower even where they went unused).
 layout(constant_id = kSpecHasObjects) const bool kHasObjects = false;
+// Code no lane runs still costs on lavapipe: the receivers' (a floor or objects) and the eye's
+// (this draw is of the pieces the eye is in or on: passes/shafts_pass.h) are specialised away.
+layout(constant_id = kSpecHasReceivers) const bool kHasReceivers = false;
+layout(constant_id = kSpecEyePieces) const bool kEyePieces = false;
 #include "volume.glsl"
 
 #include "piece_inputs.glsl"
@@ -311,12 +315,12 @@ void intersectPiece() {
 void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
-  bool eyeInside = (pFlags.x & kFlagEyeEntry) != 0u;
-  LIGHTSHAFTS_RARELY((pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
+  bool eyeInside = kEyePieces && (pFlags.x & kFlagEyeEntry) != 0u;
+  LIGHTSHAFTS_RARELY(kEyePieces && (pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
     float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
     eyeInside = pieceContains(gA, gT, gSLo, gSHi, (kEyeProbe * size / gRayScale) * gDir, 0.0, cIn);
   }
-  LIGHTSHAFTS_RARELY(eyeInside) {
+  LIGHTSHAFTS_RARELY(kEyePieces && eyeInside) {
     pieceContains(gA, gT, gSLo, gSHi, vec3(0.0), -kEyeNearMargin, cIn);
     cIn = clamp(cIn, vec3(0.0, 0.0, gSLo), vec3(1.0, 1.0, gSHi));
   }
@@ -345,7 +349,7 @@ void main() {
   // The ray ends at the max render distance, at the host's geometry, on the floor or on an object
   // (lambda is the view depth). Where a receiver (the floor, an object) ends it inside this piece,
   // the piece's beam lights the receiver there.
-  float lfloor = floorViewDepthAt(gDir, pUp.w, pSunScatter.w);
+  float lfloor = kHasReceivers ? floorViewDepthAt(gDir, pUp.w, pSunScatter.w) : 3.0e38;
   vec3 nObject;
   uint object;
   float lobject = kHasObjects ? objectsAlong(vec3(frame.eye), gDir, nObject, object) : 3.0e38;
@@ -358,10 +362,10 @@ void main() {
     LIGHTSHAFTS_RARELY(lOut > lend) {  // the ray ends in this piece
       cOut = coordsOnRay(lend, mix(cIn, cOut, (lend - lIn) / (lOut - lIn)));
       lOut = lend;
-      onReceiver = lend == lreceiver;
+      onReceiver = kHasReceivers && lend == lreceiver;
     }
     radiance = litIntegral(lIn, cIn, lOut, cOut);
-    LIGHTSHAFTS_RARELY(onReceiver) {  // a receiver shows the beam's irradiance directly: converge its coordinates there
+    LIGHTSHAFTS_RARELY(kHasReceivers && onReceiver) {  // a receiver shows the beam's irradiance directly: converge its coordinates there
       vec3 C = cOut;
       if (!gAffine) {
         invertVolumePoint(gA, gT, lOut * gDir, C, kFloorNewtonSteps);

@@ -378,6 +378,7 @@ void Renderer::Impl::ensureVariants(bool depth) {
   sv.decomposition = s.render.decomposition == Decomposition::Volumes ? 0u : 1u;
   sv.depth = depth;
   sv.objects = !s.objects.empty();
+  sv.receivers = sv.objects || s.floor.has_value();
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
     shaftsPass = std::make_shared<passes::ShaftsPass>(passCtx, info.colorFormat, sv);

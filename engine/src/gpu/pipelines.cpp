@@ -52,12 +52,13 @@ OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache
                                      const GraphicsPipelineDesc& desc) {
   OwnedShaderModule vs = createShaderModule(dev, desc.vertexSpirv);
   OwnedShaderModule fs = createShaderModule(dev, desc.fragmentSpirv);
-  SpecInfo si(desc.fragmentSpec);
+  SpecInfo si(desc.spec);
   VkPipelineShaderStageCreateInfo stages[2]{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
   stages[0].module = vs.get();
   stages[0].pName = "main";
+  stages[0].pSpecializationInfo = si.get();
   stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = fs.get();

@@ -22,7 +22,7 @@ OwnedPipeline createComputePipeline(const DeviceRef& dev, VkPipelineCache cache,
 struct GraphicsPipelineDesc {
   std::span<const uint32_t> vertexSpirv;
   std::span<const uint32_t> fragmentSpirv;
-  std::vector<SpecConstant> fragmentSpec;
+  std::vector<SpecConstant> spec;  // both stages (an id a stage does not declare is ignored)
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
   bool additive = true;  // ONE + ONE on colour, alpha untouched
   // Optional vertex input (empty: vertex pulling from storage buffers).

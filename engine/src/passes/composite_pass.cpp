@@ -19,7 +19,7 @@ CompositePass::CompositePass(const PassContext& ctx, VkFormat colorFormat, const
   gpu::GraphicsPipelineDesc d;
   d.vertexSpirv = kCompositeVertSpv;
   d.fragmentSpirv = kCompositeFragSpv;
-  d.fragmentSpec = {{gpu::kSpecHasSky, variant.surfaceTerm ? 1u : 0u},
+  d.spec = {{gpu::kSpecHasSky, variant.surfaceTerm ? 1u : 0u},
                     {gpu::kSpecHasAmbient, variant.ambient ? 1u : 0u},
                     {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
   d.colorFormat = colorFormat;

@@ -2,6 +2,12 @@
 // the in-scattered sunlight per fragment (shaders/volumes.vert + volumes.frag for the volume hulls,
 // shafts.vert + shafts.frag for the tetrahedra regions). Draws indirectly
 // from the counters buffer. Recorded inside the renderer's dynamic-rendering scope.
+//
+// The volume hulls are drawn twice from the same triangles, each draw keeping one class of pieces
+// (volumes.vert moves the other's triangles off screen): the pieces the eye is in or on
+// (kFlagEyeEntry / kFlagEyeNear, a handful per frame) with the eye's code, every other piece with
+// a fragment stage specialised without it. On lavapipe code that no lane runs still costs: the
+// eye's tests made every fragment about 9 % slower (docs/benchmarks.md).
 #pragma once
 
 #include "passes/pass.h"
@@ -15,6 +21,7 @@ struct ShaftsVariant {
   uint32_t decomposition = 0;  // 0 volumes (hull fans), 1 tetrahedra (regions)
   bool depth = false;       // host depth bound: segments are cut at the scene depth
   bool objects = false;     // scene.objects present (volumes.frag: shadows and ray ends)
+  bool receivers = false;   // a floor or objects present (volumes.frag: view rays may end on them)
   bool operator==(const ShaftsVariant&) const = default;
 };
 
@@ -30,7 +37,8 @@ class ShaftsPass {
   PassContext ctx_;
   ShaftsVariant variant_;
   PassBindings bindings_;
-  gpu::OwnedPipeline pipeline_;
+  gpu::OwnedPipeline pipeline_;     // tetrahedra; volumes: the pieces the eye is not in or on
+  gpu::OwnedPipeline eyePipeline_;  // volumes: the pieces the eye is in or on (none for tetrahedra)
 };
 
 }  // namespace lightshafts::passes
