@@ -465,7 +465,7 @@ void main() {
     // Split points: where the cross-section seen along the mean beam direction inverts.
     float levels[8];
     vec3 dpoly;
-    int numLevels = splitLevels(S, t, sLo, sHi, levels, dpoly);
+    int numLevels = splitLevels(S, t, sLo, sHi, false, levels, dpoly);
     processPieces(S, t, levels, numLevels, dpoly);
   }
   if (!kEmit) {

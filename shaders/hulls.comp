@@ -172,7 +172,7 @@ void main() {
   if (keep) {
     float levels[8];
     vec3 dpoly;
-    int numLevels = splitLevels(S, t, sLo, sHi, levels, dpoly);
+    int numLevels = splitLevels(S, t, sLo, sHi, true, levels, dpoly);
     // One hull per piece; a loop bound the compiler cannot see keeps one copy of pieceHull.
     for (int L = 0; L + 1 < numLevels + int(frame.opaqueZero); ++L) {
       float s0 = levels[L], s1 = levels[L + 1];

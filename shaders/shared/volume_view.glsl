@@ -57,8 +57,10 @@ void trimToView(vec3 S[3], vec3 t[3], inout float sLo, inout float sHi) {
 
 // Split points of [sLo, sHi] (levels[0] = sLo, ..., levels[n-1] = sHi): where the cross-section
 // seen along the mean beam direction inverts (render.split_foci), i.e. the roots of
-// D(s) = dpoly.x + dpoly.y s + dpoly.z s^2 inside the range. Returns the number of levels.
-int splitLevels(vec3 S[3], vec3 t[3], float sLo, float sHi, out float levels[8], out vec3 dpoly) {
+// D(s) = dpoly.x + dpoly.y s + dpoly.z s^2 inside the range, and with `cornerRoots` (the volume
+// hulls; the tetrahedra keep the 2002 split) where it inverts along each corner's ray too.
+// Returns the number of levels.
+int splitLevels(vec3 S[3], vec3 t[3], float sLo, float sHi, bool cornerRoots, out float levels[8], out vec3 dpoly) {
   int numLevels = 0;
   levels[numLevels++] = sLo;
   vec3 tb = normalize(t[0] + t[1] + t[2]);
@@ -68,25 +70,39 @@ int splitLevels(vec3 S[3], vec3 t[3], float sLo, float sHi, out float levels[8],
   float c2 = dot(cross(d1, d2), tb);
   dpoly = vec3(c0, c1, c2);
   if (frame.splitFoci != 0u) {
-    float roots[2];
-    int nr = 0;
-    if (abs(c2) > kLinearTolerance * max(abs(c1), abs(c0))) {
-      float disc = c1 * c1 - 4.0 * c2 * c0;
-      if (disc > 0.0) {
-        float qq = -0.5 * (c1 + sign(c1) * sqrt(disc));
-        if (c1 == 0.0) qq = -0.5 * sqrt(disc);
-        roots[nr++] = qq / c2;
-        if (qq != 0.0) roots[nr++] = c0 / qq;
-      }
-    } else if (c1 != 0.0) {
-      roots[nr++] = -c0 / c1;
-    }
-    if (nr == 2 && roots[0] > roots[1]) {
-      float tmp = roots[0]; roots[0] = roots[1]; roots[1] = tmp;
-    }
+    // Where the cross-section seen along the mean beam inverts, and where it does along each
+    // corner's own ray: det dx/dC = N(s) . t(w) is linear in the barycentric weights w, so between
+    // consecutive roots of N(s) . t_k (k = 0, 1, 2) it keeps one sign over the whole cross-section
+    // and the piece is one-to-one; only the thin slabs between one corner's root and another's
+    // are folded.
+    vec3 n0 = cross(e1, e2), n1 = cross(e1, d2) + cross(d1, e2), n2 = cross(d1, d2);
     float margin = kFocusMargin * (sHi - sLo);
-    for (int r = 0; r < nr; ++r)
-      if (roots[r] > sLo + margin && roots[r] < sHi - margin) levels[numLevels++] = roots[r];
+    for (int dir = 0; dir < (cornerRoots ? 4 : 1) + int(frame.opaqueZero); ++dir) {  // a bound the compiler cannot see: one copy
+      vec3 tt = dir == 0 ? tb : dir == 1 ? t[0] : dir == 2 ? t[1] : t[2];
+      float a0 = dot(n0, tt), a1 = dot(n1, tt), a2 = dot(n2, tt);
+      float r0 = 3.0e38, r1 = 3.0e38;
+      if (abs(a2) > kLinearTolerance * max(abs(a1), abs(a0))) {
+        float disc = a1 * a1 - 4.0 * a2 * a0;
+        if (disc > 0.0) {
+          float qq = -0.5 * (a1 + (a1 >= 0.0 ? 1.0 : -1.0) * sqrt(disc));
+          r0 = qq / a2;
+          r1 = qq != 0.0 ? a0 / qq : 3.0e38;
+        }
+      } else if (a1 != 0.0) {
+        r0 = -a0 / a1;
+      }
+      if (r0 > sLo + margin && r0 < sHi - margin && numLevels < 7) levels[numLevels++] = r0;
+      if (r1 > sLo + margin && r1 < sHi - margin && numLevels < 7) levels[numLevels++] = r1;
+    }
+    for (int i = 2; i < numLevels; ++i) {  // insertion sort of the split points
+      float x = levels[i];
+      int k = i - 1;
+      while (k >= 1 && levels[k] > x) {
+        levels[k + 1] = levels[k];
+        --k;
+      }
+      levels[k + 1] = x;
+    }
   }
   levels[numLevels++] = sHi;
   return numLevels;
