@@ -100,10 +100,8 @@ int pieceHull(vec3 S[3], vec3 t[3], float s0, float s1, out vec2 hull[kMaxHull])
   if (n < 3) return 0;
   int m = convexHull(pts, n, hull);
   float gx = kHullGuard * frame.tanHalfFovX, gy = kHullGuard * frame.tanHalfFovY;
-  m = clipHalfPlane(hull, m, vec3(1.0, 0.0, gx));
-  m = clipHalfPlane(hull, m, vec3(-1.0, 0.0, gx));
-  m = clipHalfPlane(hull, m, vec3(0.0, 1.0, gy));
-  m = clipHalfPlane(hull, m, vec3(0.0, -1.0, gy));
+  for (int e = 0; e < 4 + int(frame.opaqueZero); ++e)  // one copy of the clip (compile time)
+    m = clipHalfPlane(hull, m, e == 0 ? vec3(1.0, 0.0, gx) : e == 1 ? vec3(-1.0, 0.0, gx) : e == 2 ? vec3(0.0, 1.0, gy) : vec3(0.0, -1.0, gy));
   if (m < 3) return 0;
   float area = 0.0;
   for (int i = 1; i + 1 < m; ++i) area += cross2(hull[0], hull[i], hull[i + 1]);
@@ -139,8 +137,9 @@ void trimToDistance(vec3 S[3], vec3 t[3], float reach, inout float sLo, inout fl
 uint eyeFlags(vec3 S[3], vec3 t[3], float s0, float s1) {
   vec3 A[3] = vec3[3](S[0] - frame.eye, S[1] - frame.eye, S[2] - frame.eye);
   vec3 eyeC;
-  if (pieceContains(A, t, s0, s1, vec3(0.0), kEyeInsideMargin, eyeC)) return kFlagEyeEntry;
-  if (pieceContains(A, t, s0, s1, vec3(0.0), -kEyeNearMargin, eyeC)) return kFlagEyeNear;
+  for (int k = 0; k < 2 + int(frame.opaqueZero); ++k)  // one copy of pieceContains (compile time)
+    if (pieceContains(A, t, s0, s1, vec3(0.0), k == 0 ? kEyeInsideMargin : -kEyeNearMargin, eyeC))
+      return k == 0 ? kFlagEyeEntry : kFlagEyeNear;
   return 0u;
 }
 
