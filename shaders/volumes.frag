@@ -23,10 +23,8 @@ layout(constant_id = kSpecTrivial) const uint kShading = kShadingFull;
 // Without objects the segment is one lit part: no per-fragment arrays (lavapipe keeps them in
 // per-lane memory, and they made the raster 1.5x slower even where they went unused).
 layout(constant_id = kSpecHasObjects) const bool kHasObjects = false;
-// Code no lane runs still costs on lavapipe: the receivers' (a floor or objects) and the eye's
-// (this draw is of the pieces the eye is in or on: passes/shafts_pass.h) are specialised away.
+// Code no lane runs still costs on lavapipe: the receivers' (a floor or objects) is specialised away.
 layout(constant_id = kSpecHasReceivers) const bool kHasReceivers = false;
-layout(constant_id = kSpecEyePieces) const bool kEyePieces = false;
 #include "volume.glsl"
 
 #include "piece_inputs.glsl"
@@ -315,12 +313,12 @@ void intersectPiece() {
 void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
-  bool eyeInside = kEyePieces && (pFlags.x & kFlagEyeEntry) != 0u;
-  LIGHTSHAFTS_RARELY(kEyePieces && (pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
+  bool eyeInside = (pFlags.x & kFlagEyeEntry) != 0u;
+  LIGHTSHAFTS_RARELY((pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
     float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
     eyeInside = pieceContains(gA, gT, gSLo, gSHi, (kEyeProbe * size / gRayScale) * gDir, 0.0, cIn);
   }
-  LIGHTSHAFTS_RARELY(kEyePieces && eyeInside) {
+  LIGHTSHAFTS_RARELY(eyeInside) {
     pieceContains(gA, gT, gSLo, gSHi, vec3(0.0), -kEyeNearMargin, cIn);
     cIn = clamp(cIn, vec3(0.0, 0.0, gSLo), vec3(1.0, 1.0, gSHi));
   }

@@ -143,7 +143,6 @@ LIGHTSHAFTS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
 LIGHTSHAFTS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading* (bench limit and count modes)
 LIGHTSHAFTS_CONST uint kSpecHasObjects = 7;  // volumes.frag: scene.objects present (their shadows split the segments)
 LIGHTSHAFTS_CONST uint kSpecHasReceivers = 8;  // volumes.frag: a floor or objects present (view rays may end on them)
-LIGHTSHAFTS_CONST uint kSpecEyePieces = 9;     // volumes.vert/.frag: this draw is of the pieces the eye is in or on
 
 // Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
 LIGHTSHAFTS_CONST uint kShadingFull = 0u;

@@ -2,12 +2,7 @@
 // the in-scattered sunlight per fragment (shaders/volumes.vert + volumes.frag for the volume hulls,
 // shafts.vert + shafts.frag for the tetrahedra regions). Draws indirectly
 // from the counters buffer. Recorded inside the renderer's dynamic-rendering scope.
-//
-// The volume hulls are drawn twice from the same triangles, each draw keeping one class of pieces
-// (volumes.vert moves the other's triangles off screen): the pieces the eye is in or on
-// (kFlagEyeEntry / kFlagEyeNear, a handful per frame) with the eye's code, every other piece with
-// a fragment stage specialised without it. On lavapipe code that no lane runs still costs: the
-// eye's tests made every fragment about 9 % slower (docs/benchmarks.md).
+
 #pragma once
 
 #include "passes/pass.h"
@@ -37,8 +32,7 @@ class ShaftsPass {
   PassContext ctx_;
   ShaftsVariant variant_;
   PassBindings bindings_;
-  gpu::OwnedPipeline pipeline_;     // tetrahedra; volumes: the pieces the eye is not in or on
-  gpu::OwnedPipeline eyePipeline_;  // volumes: the pieces the eye is in or on (none for tetrahedra)
+  gpu::OwnedPipeline pipeline_;
 };
 
 }  // namespace lightshafts::passes
