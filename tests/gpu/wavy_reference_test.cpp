@@ -5,11 +5,19 @@
 // (D = |t_z|, a flat-water light field under waves) the RMSE is 17.5% and the mean 6.9% high;
 // with one unsplit piece per volume (the tetrahedra's affine map over the whole length, which
 // ignores how the cross-section changes along the rays) the RMSE is 5.1% and the mean 2.3% high.
+//
+// Choppy water on a coarse grid (docs/scenes/choppy.json, 64^2, 96x72): its foci lie a metre down,
+// and a volume's corner rays cross at different depths. Split only where the cross-section
+// inverts along the mean beam, a piece folds between those depths and the fragment counts the
+// fold's light once: relative RMSE 6.9%, mean 0.9872. Split at every corner ray's focus too
+// (hulls.comp, splitLevels): 3.3%, 0.9945. Bounds 4.5% and 0.8%.
 #include <gtest/gtest.h>
 
 #include "gpu_fixture.h"
 #include "image_stats.h"
 #include "lightshafts/reference.h"
+#include "lightshafts/scene.h"
+#include "tool_run.h"
 
 namespace lightshafts::testing {
 namespace {
@@ -25,6 +33,16 @@ TEST_F(GpuTest, WavySceneMatchesReference) {
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.02) << st.describe();
   RecordProperty("relRmse", std::to_string(st.relRmse));
   RecordProperty("meanRatio", std::to_string(st.meanA / st.meanB));
+}
+
+TEST_F(GpuTest, ChoppyCoarseGridCountsTheLightOfFoldedPieces) {
+  Scene s = loadScene((dataDir().parent_path().parent_path() / "docs" / "scenes" / "choppy.json").string());
+  s.camera.width = 96;
+  s.camera.height = 72;
+  s.surface.resolution = 64;
+  const ErrorStats st = renderedAgainstReference(s, "choppy 64^2");
+  EXPECT_LE(st.relRmse, 0.045) << st.describe();
+  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.008) << st.describe();
 }
 
 }  // namespace
