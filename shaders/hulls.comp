@@ -143,6 +143,18 @@ uint eyeFlags(vec3 S[3], vec3 t[3], float s0, float s1) {
   return 0u;
 }
 
+// kFlagFolded (render.fold_preimages): the piece [s0, s1] folds. det dx/dC = N(s) . t(w) is linear in the barycentric
+// weights w; splitLevels cut at every corner's root, so within the piece each corner's sign is
+// constant, and the piece folds where the corners' signs differ (at its middle).
+uint foldFlag(vec3 S[3], vec3 t[3], float s0, float s1) {
+  if (frame.foldPreimages == 0u) return 0u;
+  float s = 0.5 * (s0 + s1);
+  vec3 N = cross(S[1] - S[0] + s * (t[1] - t[0]), S[2] - S[0] + s * (t[2] - t[0]));
+  float d0 = dot(N, t[0]), d1 = dot(N, t[1]), d2 = dot(N, t[2]);
+  bool positive = d0 > 0.0 || d1 > 0.0 || d2 > 0.0, negative = d0 < 0.0 || d1 < 0.0 || d2 < 0.0;
+  return positive && negative ? kFlagFolded : 0u;
+}
+
 void writeHullVertex(uint index, vec2 ndc, vec2 sRange, uint volume, uint flags) {
   HullVertexGpu hv;
   hv.ndc = ndc;
@@ -177,7 +189,7 @@ void main() {
       float s0 = levels[L], s1 = levels[L + 1];
       vec2 hull[kMaxHull];
       int m = pieceHull(S, t, s0, s1, hull);
-      uint flags = kEmit && m >= 3 ? eyeFlags(S, t, s0, s1) : 0u;
+      uint flags = kEmit && m >= 3 ? eyeFlags(S, t, s0, s1) | foldFlag(S, t, s0, s1) : 0u;
       for (int k = 0; k + 2 < m; ++k) {  // the hull as a fan of triangles
         uint slot = cursor + uint(k);
         if (!kEmit || slot >= limit || slot < batch.windowBegin) continue;

@@ -257,6 +257,93 @@ vec3 litIntegral(float la, vec3 Ca, float lb, vec3 Cb) {
   return radiance;
 }
 
+// ---- folded pieces -------------------------------------------------------------------------------
+// Between one corner ray's focus and another's a piece folds (kFlagFolded): det dx/dC changes sign
+// across its cross-section, points near the fold have two or three preimages, each with its own
+// beam, and the light field sums over them (as the reference does); an entry-to-exit segment
+// followed by one coordinate path counts one. And the region such a piece covers is bounded by
+// its caustic too, which no face hit marks. So a folded piece is integrated over s instead of
+// along the ray: the cross-section at s meets the ray in one point lambda(s) d, and as s runs over
+// [s0, s1] these points pass every preimage once. With x(w, s) = c0(s) + w1 E1(s) + w2 E2(s),
+// J = [E1 E2 t(w)], det J = N(s) . t(w), N(s) = E1 x E2: lambda'(s) = det J / (N . d), so
+//   int G e^{-a} dlambda = int_{inside} G(C(s)) e^{-a} |N . t(w) / N . d| ds,
+// and since G ~ 1 / |det J| the integrand stays bounded at the fold, where lambda'(s) = 0. "Inside"
+// (w in the triangle, lambda in [0, the ray's end]) is found by kFoldedSubSegments samples of s and
+// bisection where it changes; each inside part is integrated by two Gauss-Legendre nodes.
+vec3 gN0, gN1, gN2;  // N(s) = gN0 + s gN1 + s^2 gN2 (set by setUpFold)
+
+void setUpFold() {
+  vec3 d1 = gT1 - gT0, d2 = gT2 - gT0;
+  gN0 = cross(gE1, gE2);
+  gN1 = cross(gE1, d2) + cross(d1, gE2);
+  gN2 = cross(d1, d2);
+}
+
+// The ray's point in the cross-section at s: its ray parameter lambda, volume coordinates C and
+// |lambda'(s)|. Returns by how much it lies inside the piece and within [0, lend] of the ray (the
+// smallest of w0, w1, w2, lambda, lend - lambda; <= 0 outside).
+float foldedPoint(float s, float lend, out vec3 C, out float lambda, out float dlds) {
+  vec3 N = gN0 + s * (gN1 + s * gN2);
+  vec3 c0 = gA[0] + s * gT0, E1 = gE1 + s * (gT1 - gT0), E2 = gE2 + s * (gT2 - gT0);
+  float nd = dot(N, gDir), nn = dot(N, N);
+  lambda = dot(N, c0) / nd;
+  vec3 r = lambda * gDir - c0;
+  C = vec3(dot(cross(r, E2), N) / nn, dot(cross(E1, r), N) / nn, s);  // r = w1 E1 + w2 E2
+  dlds = abs(dot(N, (1.0 - C.x - C.y) * gT0 + C.x * gT1 + C.y * gT2) / nd);
+  float m = min(min(min(C.x, C.y), 1.0 - C.x - C.y), min(lambda, lend - lambda));
+  return m > 0.0 ? m : -1.0;  // NaN (the ray in the cross-section's plane, a point focus): outside
+}
+
+// The in-scattered light of a folded piece up to the ray's end lend, over all preimages; with
+// `receiver` (the ray ends on the floor or an object there, normal n, albedo, object id or
+// kNoObject) also the receiver's light from every preimage of its point, where lambda(s) = lend.
+vec3 foldedLight(float lend, bool receiver, vec3 n, vec3 albedo, uint id, out bool inside) {
+  float h = (gSHi - gSLo) / float(kFoldedSubSegments);
+  vec3 C;
+  float lambda, dlds;
+  bool in0 = foldedPoint(gSLo, lend, C, lambda, dlds) > 0.0;
+  vec3 radiance = vec3(0.0);
+  inside = false;
+  for (uint i = 0u; i < kFoldedSubSegments; ++i) {
+    float u = gSLo + h * float(i), v = i + 1u == kFoldedSubSegments ? gSHi : u + h;
+    bool in1 = foldedPoint(v, lend, C, lambda, dlds) > 0.0;
+    float a = u, b = v;
+    if (in0 != in1) {  // a boundary: a side face, the eye or the ray's end
+      float lo = u, hi = v;
+      for (int it = 0; it < 12; ++it) {
+        float mid = 0.5 * (lo + hi);
+        if ((foldedPoint(mid, lend, C, lambda, dlds) > 0.0) == in0) lo = mid;
+        else hi = mid;
+      }
+      float edge = in0 ? lo : hi;
+      LIGHTSHAFTS_RARELY(kHasReceivers && receiver) {  // the boundary a preimage of the receiver's point?
+        foldedPoint(in0 ? hi : lo, lend, C, lambda, dlds);  // just outside: in the triangle, past the ray's end
+        if (min(min(C.x, C.y), 1.0 - C.x - C.y) > 0.0 && lambda > lend) {
+          foldedPoint(edge, lend, C, lambda, dlds);
+          radiance += receiverRadianceAt(C, lend, n, albedo, id);
+        }
+      }
+      if (in0) b = edge;
+      else a = edge;
+    }
+    for (int k = 0; k < 2 && (in0 || in1); ++k) {
+      float s = mix(a, b, k == 0 ? 0.21132486540518713 : 0.7886751345948129);
+      if (!(foldedPoint(s, lend, C, lambda, dlds) > 0.0)) continue;
+      inside = true;
+      vec3 g, at;
+      lightAt(C, lambda, g, at);
+      if (kHasObjects) {
+        vec3 th = normalize((1.0 - C.x - C.y) * gT0 + C.x * gT1 + C.y * gT2);
+        if (shadowed(frame.eye + lambda * gRayScale * gView, th, kNoObject)) continue;
+      }
+      float weight = 0.5 * (b - a) * dlds * gRayScale;
+      for (int c = 0; c < 3; ++c) radiance[c] += g[c] > 0.0 ? weight * exp(log(g[c]) - at[c]) : 0.0;
+    }
+    in0 = in1;
+  }
+  return radiance;
+}
+
 // The fragment's ray and its piece (globals g*), from the flat inputs volumes.vert prepared: the
 // corners relative to the eye, refraction vectors, the step sizes and the cross-section polynomial.
 void setUpPiece() {
@@ -373,6 +460,15 @@ void main() {
       radiance += receiverRadianceAt(C, lOut, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
                                      floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object);
     }
+  }
+  // A folded piece: the light of every preimage along the ray from its first hit to its last (or
+  // from the eye, when the eye is in or on the piece), instead of the one segment's.
+  LIGHTSHAFTS_RARELY((pFlags.x & kFlagFolded) != 0u) {
+    setUpFold();
+    bool floorEnd = lfloor <= lobject;
+    radiance = foldedLight(lend, kHasReceivers && lend == lreceiver, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
+                           floorEnd ? frame.floorAlbedo : frame.objectAlbedo[kHasObjects && !floorEnd ? object : 0u].rgb,
+                           floorEnd ? kNoObject : object, crossed);
   }
   if (kShading == kShadingCount) {
     outColor = vec4(crossed ? 1.0 : 0.0, 1.0, 0.0, 0.0);

@@ -132,6 +132,12 @@ LIGHTSHAFTS_CONST uint kLodFineVolume = 0xffffffffu;
 // ShaftVertexGpu.flags
 LIGHTSHAFTS_CONST uint kFlagEyeEntry = 1u;  // the segment starts at the eye (the eye is inside the volume)
 LIGHTSHAFTS_CONST uint kFlagEyeNear = 2u;   // HullVertexGpu: the eye lies on the piece's boundary (within a margin)
+// HullVertexGpu: the piece folds (det dx/dC changes sign across its cross-section: it lies between
+// one corner ray's focus and another's), so a point in it can have several preimages; the
+// fragment sums the light over all of them (volumes.frag, foldedLight).
+LIGHTSHAFTS_CONST uint kFlagFolded = 4u;
+// Sub-intervals of a folded piece's ray segment (two Gauss-Legendre nodes each).
+LIGHTSHAFTS_CONST uint kFoldedSubSegments = 4;
 
 // Specialization constant ids.
 LIGHTSHAFTS_CONST uint kSpecEmit = 0;        // decompose: false = count pass, true = emit pass
@@ -170,7 +176,7 @@ struct FrameUniforms {
   float shapeTolerance; float focusTolerance;   float depthA;         float depthB;  // render.*_tolerance; host depth d -> view depth z = depthB / (d - depthA)
   // Level of detail of waves (engine/src/lod/surface_lod.h): 1 = volume v's corners are
   // LodVolumeGpu[v] (volumeCount of them), 0 = the grid's two triangles per cell; coarse blocks.
-  uint lodIndexed;     uint lodBlocks;          uint lodPad0;         uint lodPad1;
+  uint lodIndexed;     uint lodBlocks;          uint foldPreimages;   uint lodPad1;  // (above); render.fold_preimages 0/1
   vec3 floorAlbedo;    float floorDepth;        // the floor z = -floorDepth (0: none) and its albedo (rgb)
   uint objectCount;    uint objectPad0;         uint objectPad1;      uint objectPad2;  // scene.objects (<= kMaxObjects)
   // Object i: objectShape[i] = (min, kObjectBox) or (centre, kObjectSphere); objectSize[i] = (max, 0)

@@ -188,7 +188,7 @@ TEST_F(BenchCli, HelpListsEveryOptionAndKey) {
   ASSERT_EQ(r.code, 0);
   for (const char* s : {"--sweep", "--json", "tools/plot.py", "--accuracy", "--reference-grid", "--reference-cache", "--compare", "--warmup",
                         "--reps", "--preset", "--scene", "--list", "grid", "size", "method", "quadrature", "shape_tolerance",
-                        "focus_tolerance", "segments", "split_foci", "slabs", "target", "shader", "vertex_budget", "lod", "phase", "ambient", "calm", "choppy", "lookup", "flat"})
+                        "focus_tolerance", "segments", "split_foci", "fold_preimages", "slabs", "target", "shader", "vertex_budget", "lod", "phase", "ambient", "calm", "choppy", "lookup", "flat"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 

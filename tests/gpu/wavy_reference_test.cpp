@@ -10,7 +10,9 @@
 // and a volume's corner rays cross at different depths. Split only where the cross-section
 // inverts along the mean beam, a piece folds between those depths and the fragment counts the
 // fold's light once: relative RMSE 6.9%, mean 0.9872. Split at every corner ray's focus too
-// (hulls.comp, splitLevels): 3.3%, 0.9945. Bounds 4.5% and 0.8%.
+// (hulls.comp, splitLevels), only the slabs between one corner's focus and another's fold: 3.3%,
+// 0.9945. Those slabs integrated over s, every preimage counted (volumes.frag, foldedLight):
+// 1.08%, 0.9992. Bounds 2% and 0.3%.
 #include <gtest/gtest.h>
 
 #include "gpu_fixture.h"
@@ -41,8 +43,8 @@ TEST_F(GpuTest, ChoppyCoarseGridCountsTheLightOfFoldedPieces) {
   s.camera.height = 72;
   s.surface.resolution = 64;
   const ErrorStats st = renderedAgainstReference(s, "choppy 64^2");
-  EXPECT_LE(st.relRmse, 0.045) << st.describe();
-  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.008) << st.describe();
+  EXPECT_LE(st.relRmse, 0.02) << st.describe();
+  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.003) << st.describe();
 }
 
 }  // namespace

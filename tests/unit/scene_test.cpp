@@ -100,6 +100,7 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
   EXPECT_EQ(a.render.method, b.render.method);
   EXPECT_EQ(a.render.quadrature, b.render.quadrature);
   EXPECT_EQ(a.render.splitFoci, b.render.splitFoci);
+  EXPECT_EQ(a.render.foldPreimages, b.render.foldPreimages);
   EXPECT_EQ(a.render.shapeTolerance, b.render.shapeTolerance);
   EXPECT_EQ(a.render.focusTolerance, b.render.focusTolerance);
   EXPECT_EQ(a.render.segments, b.render.segments);
@@ -292,6 +293,7 @@ const std::map<std::string, BadCase>& badCases() {
       {"integer_out_of_range.json", {"render.slabs: ", "1000"}},
       {"wrong_type_number.json", {"camera.fov_y_deg: expected a number", ""}},
       {"wrong_type_bool.json", {"render.split_foci: expected true or false", ""}},
+      {"wrong_type_fold_preimages.json", {"render.fold_preimages: expected true or false", ""}},
       {"vector_wrong_length.json", {"camera.position: expected an array of 3 numbers", ""}},
       {"number_out_of_range.json", {"sun.zenith_deg: must be in [0, 90] degrees, got 95", ""}},
       {"zero_wavelength.json", {"surface.waves[2].wavelength: must be > 0 m, got 0", ""}},
@@ -789,6 +791,7 @@ Scene randomScene(std::mt19937& rng) {
   s.render.method = static_cast<Method>(pick(3));
   s.render.quadrature = static_cast<Quadrature>(pick(3));
   s.render.splitFoci = pick(2) != 0;
+  s.render.foldPreimages = pick(2) != 0;
   s.render.segments = 1 + pick(64);
   s.render.slabs = 1 + pick(256);
   return s;
@@ -831,7 +834,7 @@ TEST(SceneJson, RoundTripThroughCanonicalJson) {
   for (const char* key : {"position", "look_at", "up", "fov_y_deg", "width", "height", "zenith_deg", "azimuth_deg", "irradiance",
                           "angular_diameter_deg", "ior", "absorption", "scattering", "phase", "model", "\"g\"", "ambient", "size",
                           "center", "resolution", "waves", "time", "radiance", "max_distance", "method", "quadrature",
-                          "split_foci", "segments", "slabs"}) {
+                          "split_foci", "fold_preimages", "segments", "slabs"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   EXPECT_EQ(json.find("\"g\""), json.rfind("\"g\""));

@@ -24,6 +24,7 @@ const std::vector<Knob>& knobs() {
       {"segments", "integer >= 1", "proposed: minimum pieces per volume along its rays"},
       {"tolerance", "number in [1e-30, 0.1]", "truncation budget: beams end at this fraction of the light at the eye's depth (render.tolerance)"},
       {"split_foci", "on | off", "proposed: split volumes at caustic foci"},
+      {"fold_preimages", "on | off", "volumes: folded pieces sum every preimage (off: one segment)"},
       {"slabs", "integer >= 1", "conventional: slabs per illumination volume"},
       {"target", "rgba32f | rgba16f", "float precision of the accumulation (colour) target"},
       {"shader", "full | trivial | count",
@@ -169,6 +170,10 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
   } else if (k == "split_foci") {
     if (v == "on" || v == "true") scene.render.splitFoci = true;
     else if (v == "off" || v == "false") scene.render.splitFoci = false;
+    else bad(k, v, "not on/off");
+  } else if (k == "fold_preimages") {
+    if (v == "on" || v == "true") scene.render.foldPreimages = true;
+    else if (v == "off" || v == "false") scene.render.foldPreimages = false;
     else bad(k, v, "not on/off");
   } else if (k == "slabs") {
     scene.render.slabs = integer(k, v, 1);

@@ -130,6 +130,9 @@ struct Render {
   // T-vertices, flux-conserving; docs/architecture.md). 0 draws every cell of the grid.
   double lodPixels = 16.0;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
+  // Volumes: a piece that folds (between one corner ray's focus and another's) sums its light over
+  // every preimage of each point of the ray, integrated over s; false: one segment, one preimage.
+  bool foldPreimages = true;
   // Tetrahedra: split a volume along its rays where the rays' spread over a piece exceeds this x
   // triangle size, or where its cross-section changes by more than this fraction; Volumes: the same
   // criteria set the sub-segments each fragment integrates over.

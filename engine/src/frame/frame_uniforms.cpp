@@ -59,6 +59,7 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
   u.batchCapacity = batchCapacity;
   u.minPieces = std::max<uint32_t>(scene.render.segments, 1);
   u.splitFoci = scene.render.splitFoci ? 1u : 0u;
+  u.foldPreimages = scene.render.foldPreimages ? 1u : 0u;
   u.shapeTolerance = float(scene.render.shapeTolerance);
   u.focusTolerance = float(scene.render.focusTolerance);
   if (depth) {

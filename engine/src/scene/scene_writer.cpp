@@ -128,6 +128,7 @@ OJson renderJson(const Render& r) {
   render["level_of_detail"] = enumName(r.levelOfDetail, "render.level_of_detail");
   render["lod_pixels"] = r.lodPixels;
   render["split_foci"] = r.splitFoci;
+  render["fold_preimages"] = r.foldPreimages;
   render["shape_tolerance"] = r.shapeTolerance;
   render["focus_tolerance"] = r.focusTolerance;
   render["segments"] = r.segments;
