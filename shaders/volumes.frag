@@ -60,8 +60,11 @@ vec3 coordsOnRay(float lambda, vec3 guess) {
 // traffic): the nearest hit where the ray enters, and the two nearest where it leaves.
 float gInL = 3.0e38, gOutL = 3.0e38, gOut2L = 3.0e38;
 vec3 gInC, gOutC, gOut2C;
+float gHitSLo = 3.0e38, gHitSHi = -3.0e38;  // the s-range of all hits (folded pieces)
 
 void addHit(float l, vec3 C, bool leaves) {
+  gHitSLo = min(gHitSLo, C.z);
+  gHitSHi = max(gHitSHi, C.z);
   if (!leaves) {
     if (l < gInL) {
       gInL = l;
@@ -269,7 +272,9 @@ vec3 litIntegral(float la, vec3 Ca, float lb, vec3 Cb) {
 //   int G e^{-a} dlambda = int_{inside} G(C(s)) e^{-a} |N . t(w) / N . d| ds,
 // and since G ~ 1 / |det J| the integrand stays bounded at the fold, where lambda'(s) = 0. "Inside"
 // (w in the triangle, lambda in [0, the ray's end]) is found by kFoldedSubSegments samples of s and
-// bisection where it changes; each inside part is integrated by two Gauss-Legendre nodes.
+// bisection where it changes; each inside part is integrated by two Gauss-Legendre nodes. In s the
+// inside set is bounded only by the faces the ray crosses (the fold is no boundary there), the eye
+// and the ray's end, so the samples span [sa, sb], the s-range of the hits and of the eye.
 vec3 gN0, gN1, gN2;  // N(s) = gN0 + s gN1 + s^2 gN2 (set by setUpFold)
 
 void setUpFold() {
@@ -294,18 +299,16 @@ float foldedPoint(float s, float lend, out vec3 C, out float lambda, out float d
   return m > 0.0 ? m : -1.0;  // NaN (the ray in the cross-section's plane, a point focus): outside
 }
 
-// The in-scattered light of a folded piece up to the ray's end lend, over all preimages; with
-// `receiver` (the ray ends on the floor or an object there, normal n, albedo, object id or
-// kNoObject) also the receiver's light from every preimage of its point, where lambda(s) = lend.
-vec3 foldedLight(float lend, bool receiver, vec3 n, vec3 albedo, uint id, out bool inside) {
-  float h = (gSHi - gSLo) / float(kFoldedSubSegments);
+// The in-scattered light of a folded piece up to the ray's end lend, over all preimages.
+vec3 foldedLight(float sa, float sb, float lend, out bool inside) {
+  float h = (sb - sa) / float(kFoldedSubSegments);
   vec3 C;
   float lambda, dlds;
-  bool in0 = foldedPoint(gSLo, lend, C, lambda, dlds) > 0.0;
+  bool in0 = foldedPoint(sa, lend, C, lambda, dlds) > 0.0;
   vec3 radiance = vec3(0.0);
   inside = false;
   for (uint i = 0u; i < kFoldedSubSegments; ++i) {
-    float u = gSLo + h * float(i), v = i + 1u == kFoldedSubSegments ? gSHi : u + h;
+    float u = sa + h * float(i), v = i + 1u == kFoldedSubSegments ? sb : u + h;
     bool in1 = foldedPoint(v, lend, C, lambda, dlds) > 0.0;
     float a = u, b = v;
     if (in0 != in1) {  // a boundary: a side face, the eye or the ray's end
@@ -316,13 +319,6 @@ vec3 foldedLight(float lend, bool receiver, vec3 n, vec3 albedo, uint id, out bo
         else hi = mid;
       }
       float edge = in0 ? lo : hi;
-      LIGHTSHAFTS_RARELY(kHasReceivers && receiver) {  // the boundary a preimage of the receiver's point?
-        foldedPoint(in0 ? hi : lo, lend, C, lambda, dlds);  // just outside: in the triangle, past the ray's end
-        if (min(min(C.x, C.y), 1.0 - C.x - C.y) > 0.0 && lambda > lend) {
-          foldedPoint(edge, lend, C, lambda, dlds);
-          radiance += receiverRadianceAt(C, lend, n, albedo, id);
-        }
-      }
       if (in0) b = edge;
       else a = edge;
     }
@@ -397,6 +393,8 @@ void intersectPiece() {
 // reporting one hit on their shared edge give the same point twice; a ray grazing an edge from
 // outside gets an exit before its entry and no segment. (Where a twisted piece lets a ray leave
 // and re-enter, the second part is not counted.)
+bool gEyeInside = false;
+
 void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
@@ -413,6 +411,7 @@ void segmentStart(out float lIn, out vec3 cIn) {
     lIn = gInL;
     cIn = gInC;
   }
+  gEyeInside = eyeInside;
 }
 
 void main() {
@@ -441,7 +440,7 @@ void main() {
   float lreceiver = min(lfloor, lobject);
   float lend = min(min(pE2.w / gRayScale, hostViewDepth(gl_FragCoord.xy)), lreceiver);
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
-  vec3 radiance = vec3(0.0);
+  vec3 radiance = vec3(0.0), receiverLight = vec3(0.0);
   if (crossed && kShading == kShadingFull) {
     bool onReceiver = false;
     LIGHTSHAFTS_RARELY(lOut > lend) {  // the ray ends in this piece
@@ -457,18 +456,22 @@ void main() {
         if (!plausible(C, kCoordsTolerance)) C = cOut;
       }
       bool floorEnd = lfloor <= lobject;
-      radiance += receiverRadianceAt(C, lOut, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
+      receiverLight = receiverRadianceAt(C, lOut, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
                                      floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object);
     }
   }
-  // A folded piece: the light of every preimage along the ray from its first hit to its last (or
-  // from the eye, when the eye is in or on the piece), instead of the one segment's.
+  radiance += receiverLight;
+  // A folded piece: the in-scattered light of every preimage, integrated over s (foldedLight),
+  // instead of the one segment's. (Its receiver keeps the one preimage Newton converged to.)
   LIGHTSHAFTS_RARELY((pFlags.x & kFlagFolded) != 0u) {
     setUpFold();
-    bool floorEnd = lfloor <= lobject;
-    radiance = foldedLight(lend, kHasReceivers && lend == lreceiver, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
-                           floorEnd ? frame.floorAlbedo : frame.objectAlbedo[kHasObjects && !floorEnd ? object : 0u].rgb,
-                           floorEnd ? kNoObject : object, crossed);
+    float sa = max(gEyeInside ? min(gHitSLo, cIn.z) : gHitSLo, gSLo), sb = min(gEyeInside ? max(gHitSHi, cIn.z) : gHitSHi, gSHi);
+    float inset = 1e-5 * (sb - sa);  // the ends are boundaries: sample just inside them
+    sa += inset;
+    sb -= inset;
+    bool anyInside;
+    radiance = foldedLight(sa, sb, lend, anyInside) + receiverLight;
+    crossed = anyInside || any(greaterThan(receiverLight, vec3(0.0)));
   }
   if (kShading == kShadingCount) {
     outColor = vec4(crossed ? 1.0 : 0.0, 1.0, 0.0, 0.0);

@@ -137,7 +137,7 @@ LIGHTSHAFTS_CONST uint kFlagEyeNear = 2u;   // HullVertexGpu: the eye lies on th
 // fragment sums the light over all of them (volumes.frag, foldedLight).
 LIGHTSHAFTS_CONST uint kFlagFolded = 4u;
 // Sub-intervals of a folded piece's ray segment (two Gauss-Legendre nodes each).
-LIGHTSHAFTS_CONST uint kFoldedSubSegments = 4;
+LIGHTSHAFTS_CONST uint kFoldedSubSegments = 8;
 
 // Specialization constant ids.
 LIGHTSHAFTS_CONST uint kSpecEmit = 0;        // decompose: false = count pass, true = emit pass
