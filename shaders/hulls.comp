@@ -143,9 +143,10 @@ uint eyeFlags(vec3 S[3], vec3 t[3], float s0, float s1) {
   return 0u;
 }
 
-// kFlagFolded (render.fold_preimages): the piece [s0, s1] folds. det dx/dC = N(s) . t(w) is linear in the barycentric
-// weights w; splitLevels cut at every corner's root, so within the piece each corner's sign is
-// constant, and the piece folds where the corners' signs differ (at its middle).
+// kFlagFolded (render.fold_preimages): the piece [s0, s1] folds. det dx/dC = N(s) . t(w) is
+// linear in the barycentric weights w; splitLevels cut at every corner's root, so within the
+// piece each corner's sign is constant, and the piece folds where the corners' signs differ (at
+// its middle).
 uint foldFlag(vec3 S[3], vec3 t[3], float s0, float s1) {
   if (frame.foldPreimages == 0u) return 0u;
   float s = 0.5 * (s0 + s1);

@@ -136,7 +136,7 @@ LIGHTSHAFTS_CONST uint kFlagEyeNear = 2u;   // HullVertexGpu: the eye lies on th
 // one corner ray's focus and another's), so a point in it can have several preimages; the
 // fragment sums the light over all of them (volumes.frag, foldedLight).
 LIGHTSHAFTS_CONST uint kFlagFolded = 4u;
-// Sub-intervals of a folded piece's ray segment (two Gauss-Legendre nodes each).
+// Sub-intervals of the s-range a folded piece's fragment samples (two Gauss-Legendre nodes each).
 LIGHTSHAFTS_CONST uint kFoldedSubSegments = 8;
 
 // Specialization constant ids.
