@@ -61,7 +61,7 @@ void main() {
     float nodes[4], weights[4];
     int n = int(kQuadrature);
     if (n == 2) {
-      nodes[0] = 0.21132486540518713; nodes[1] = 0.7886751345948129;
+      nodes[0] = kGauss2Lo; nodes[1] = kGauss2Hi;
       weights[0] = 0.5; weights[1] = 0.5;
     } else {
       nodes[0] = 0.06943184420297371; nodes[1] = 0.33000947820757187;

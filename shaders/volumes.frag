@@ -144,7 +144,7 @@ vec3 gaussSubSegment(float l0, vec3 C0, float l1, vec3 C1) {
   float nodes[4], weights[4];
   int n = int(kQuadrature);
   if (n == 2) {
-    nodes[0] = 0.21132486540518713; nodes[1] = 0.7886751345948129;
+    nodes[0] = kGauss2Lo; nodes[1] = kGauss2Hi;
     weights[0] = 0.5; weights[1] = 0.5;
   } else {
     nodes[0] = 0.06943184420297371; nodes[1] = 0.33000947820757187;
@@ -323,7 +323,7 @@ vec3 foldedLight(float sa, float sb, float lend, out bool inside) {
       else a = edge;
     }
     for (int k = 0; k < 2 && (in0 || in1); ++k) {
-      float s = mix(a, b, k == 0 ? 0.21132486540518713 : 0.7886751345948129);
+      float s = mix(a, b, k == 0 ? kGauss2Lo : kGauss2Hi);
       if (!(foldedPoint(s, lend, C, lambda, dlds) > 0.0)) continue;
       inside = true;
       vec3 g, at;
@@ -393,8 +393,6 @@ void intersectPiece() {
 // reporting one hit on their shared edge give the same point twice; a ray grazing an edge from
 // outside gets an exit before its entry and no segment. (Where a twisted piece lets a ray leave
 // and re-enter, the second part is not counted.)
-bool gEyeInside = false;
-
 void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
@@ -411,7 +409,6 @@ void segmentStart(out float lIn, out vec3 cIn) {
     lIn = gInL;
     cIn = gInC;
   }
-  gEyeInside = eyeInside;
 }
 
 void main() {
@@ -465,7 +462,8 @@ void main() {
   // instead of the one segment's. (Its receiver keeps the one preimage Newton converged to.)
   LIGHTSHAFTS_RARELY((pFlags.x & kFlagFolded) != 0u) {
     setUpFold();
-    float sa = max(gEyeInside ? min(gHitSLo, cIn.z) : gHitSLo, gSLo), sb = min(gEyeInside ? max(gHitSHi, cIn.z) : gHitSHi, gSHi);
+    // The eye bounds the range where the segment starts at it (lIn = 0; else cIn is a hit's).
+    float sa = max(lIn == 0.0 ? min(gHitSLo, cIn.z) : gHitSLo, gSLo), sb = min(lIn == 0.0 ? max(gHitSHi, cIn.z) : gHitSHi, gSHi);
     float inset = 1e-5 * (sb - sa);  // the ends are boundaries: sample just inside them
     sa += inset;
     sb -= inset;

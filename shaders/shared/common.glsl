@@ -10,6 +10,8 @@
 layout(std430, set = 0, binding = kBindingFrame) readonly buffer FrameBlock { FrameUniforms frame; };
 
 const float kPi = 3.14159265358979;
+// The two-point Gauss-Legendre nodes on [0, 1] (weights 1/2 each).
+const float kGauss2Lo = 0.21132486540518713, kGauss2Hi = 0.7886751345948129;
 
 // lavapipe (llvmpipe) runs both sides of every `if` under a lane mask, whatever its lanes decided,
 // but leaves a loop that no lane enters: costly work that few fragments need sits in a loop of at

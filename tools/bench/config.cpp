@@ -83,6 +83,12 @@ uint32_t integer(const std::string& key, const std::string& v, uint32_t lo) {
   return uint32_t(d);
 }
 
+bool onOff(const std::string& key, const std::string& v) {
+  if (v == "on" || v == "true") return true;
+  if (v != "off" && v != "false") bad(key, v, "not on/off");
+  return false;
+}
+
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   size_t start = 0;
@@ -168,13 +174,9 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
   } else if (k == "tolerance") {
     scene.render.tolerance = number(k, v);
   } else if (k == "split_foci") {
-    if (v == "on" || v == "true") scene.render.splitFoci = true;
-    else if (v == "off" || v == "false") scene.render.splitFoci = false;
-    else bad(k, v, "not on/off");
+    scene.render.splitFoci = onOff(k, v);
   } else if (k == "fold_preimages") {
-    if (v == "on" || v == "true") scene.render.foldPreimages = true;
-    else if (v == "off" || v == "false") scene.render.foldPreimages = false;
-    else bad(k, v, "not on/off");
+    scene.render.foldPreimages = onOff(k, v);
   } else if (k == "slabs") {
     scene.render.slabs = integer(k, v, 1);
   } else if (k == "target") {
