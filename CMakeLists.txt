@@ -24,6 +24,8 @@ endif()
 find_package(Vulkan 1.3 REQUIRED COMPONENTS glslangValidator)
 find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+# Wavefront OBJ meshes of scene.objects (Debian: libtinyobjloader-dev); the double-precision build.
+find_package(tinyobjloader CONFIG REQUIRED)
 
 # Warnings for our own targets only (never for consumers).
 add_library(lightshafts_warnings INTERFACE)

@@ -31,7 +31,7 @@ target_link_libraries(lightshafts_engine
           # header-only: needed to build the library, never by its consumers (a static library's
           # export would otherwise list them as link items the consumer cannot resolve)
           $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
-          Threads::Threads ${CMAKE_DL_LIBS})
+          tinyobjloader::tinyobjloader_double Threads::Threads ${CMAKE_DL_LIBS})
 
 # ---- install: headers, the library and a CMake package (lightshafts::engine) --------------------
 include(GNUInstallDirs)

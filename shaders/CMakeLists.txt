@@ -8,8 +8,20 @@ function(lightshafts_embed_shaders target subdir srcdir)
   set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
   file(MAKE_DIRECTORY ${gen_dir}/${subdir})
   set(headers "")
-  foreach(src IN LISTS ARGN)
-    string(REPLACE "." "_" base ${src})
+  foreach(entry IN LISTS ARGN)
+    # "name.ext=variant": the same source compiled again with -DLIGHTSHAFTS_VARIANT_<VARIANT>, into
+    # name_ext_variant.h (kNameExtVariantSpv).
+    set(defines "")
+    if(entry MATCHES "^(.+)=(.+)$")
+      set(src ${CMAKE_MATCH_1})
+      string(REPLACE "." "_" base ${src})
+      string(APPEND base "_${CMAKE_MATCH_2}")
+      string(TOUPPER ${CMAKE_MATCH_2} variant)
+      set(defines "-DLIGHTSHAFTS_VARIANT_${variant}=1")
+    else()
+      set(src ${entry})
+      string(REPLACE "." "_" base ${src})
+    endif()
     set(out ${gen_dir}/${subdir}/${base}.h)
     # name: surface.comp -> kSurfaceCompSpv
     string(REPLACE "_" ";" parts ${base})
@@ -23,11 +35,11 @@ function(lightshafts_embed_shaders target subdir srcdir)
     string(APPEND var "Spv")
     add_custom_command(
       OUTPUT ${out}
-      COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${PROJECT_SOURCE_DIR}/shaders/shared
+      COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${PROJECT_SOURCE_DIR}/shaders/shared ${defines}
               --vn ${var} --depfile ${out}.d -o ${out} ${srcdir}/${src}
       DEPENDS ${srcdir}/${src}
       DEPFILE ${out}.d
-      COMMENT "glslang ${src}"
+      COMMENT "glslang ${entry}"
       VERBATIM)
     list(APPEND headers ${out})
   endforeach()
@@ -43,10 +55,12 @@ lightshafts_embed_shaders(lightshafts_shaders lightshafts_spv ${CMAKE_CURRENT_SO
   decompose.comp
   hulls.comp
   scan.comp
+  occluder_tiles.comp
   shafts.vert
   shafts.frag
   volumes.vert
   volumes.frag
+  volumes.frag=irradiance
   composite.vert
   composite.frag
   conventional.vert

@@ -29,6 +29,11 @@ layout(constant_id = kSpecHasReceivers) const bool kHasReceivers = false;
 
 #include "piece_inputs.glsl"
 layout(location = 0) out vec4 outColor;
+#ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
+// The host's irradiance output (renderer.h: FrameInputs::irradiance; the SPIR-V variant
+// volumes_frag_irradiance): the beams' irradiance where the ray ends at the host's depth.
+layout(location = 1) out vec4 outIrradiance;
+#endif
 
 vec3 gA[3];  // surface vertices relative to the eye: corner k at s is gA[k] + s gT[k]
 vec3 gT[3];
@@ -213,36 +218,43 @@ vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
 // piece's mean beam direction: exact on flat water, where every ray of a volume is parallel), in
 // its lit parts; one call site of integrateSegment (compile time).
 vec3 litIntegral(float la, vec3 Ca, float lb, vec3 Cb) {
-  if (!kHasObjects) return integrateSegment(la, Ca, lb, Cb);  // the specialisation keeps one call
-  float partA[kMaxObjects + 1u], partB[kMaxObjects + 1u];
+  if (!kHasObjects && !kHasOccluders) return integrateSegment(la, Ca, lb, Cb);  // the specialisation keeps one call
+  if (!kHasObjects) {  // the host's occluders alone: their intervals come in order, no list needed
+    OccluderWalk w = startOccluderWalk(frame.eye, gDir, la, lb);
+    vec3 radiance = vec3(0.0);
+    float cursor = la;
+    vec3 C = Ca;
+    for (;;) {
+      float lo, hi;
+      bool more = nextOccluderShadow(w, lo, hi);
+      float end = more ? lo : lb;
+      if (end > cursor) {
+        vec3 Cend = end == lb ? Cb : coordsOnRay(end, mix(Ca, Cb, (end - la) / (lb - la)));
+        radiance += integrateSegment(cursor, C, end, Cend);
+      }
+      if (!more) break;
+      if (hi > cursor) {
+        cursor = hi;
+        C = coordsOnRay(cursor, mix(Ca, Cb, (cursor - la) / (lb - la)));
+      }
+    }
+    return radiance;
+  }
+  float partA[kMaxShadowParts + 1], partB[kMaxShadowParts + 1];
   int parts = 0;
   {
-    float sa[kMaxObjects], sb[kMaxObjects];
-    int n = 0;
     vec3 th = normalize(gT0 + gT1 + gT2);
-    for (uint i = 0u; i < frame.objectCount; ++i) {
-      float lo, hi;
-      shadowInterval(i, frame.eye, gDir, th, lo, hi);
-      lo = max(lo, la);
-      hi = min(hi, lb);
-      if (!(lo < hi)) continue;
-      int k = n++;
-      while (k > 0 && sa[k - 1] > lo) {  // insertion by start
-        sa[k] = sa[k - 1];
-        sb[k] = sb[k - 1];
-        --k;
-      }
-      sa[k] = lo;
-      sb[k] = hi;
-    }
+    shadowsClear(lb - la);
+    for (uint i = 0u; i < frame.objectCount; ++i) addObjectShadow(i, frame.eye, gDir, th, la, lb);
+    if (kHasOccluders) addOccluderShadows(frame.eye, gDir, la, lb);
     float cursor = la;
-    for (int k = 0; k < n; ++k) {
-      if (sa[k] > cursor) {
+    for (int k = 0; k < gShadowCount; ++k) {
+      if (gShadowLo[k] > cursor) {
         partA[parts] = cursor;
-        partB[parts] = sa[k];
+        partB[parts] = gShadowLo[k];
         ++parts;
       }
-      cursor = max(cursor, sb[k]);
+      cursor = max(cursor, gShadowHi[k]);
     }
     if (cursor < lb) {
       partA[parts] = cursor;
@@ -332,6 +344,7 @@ vec3 foldedLight(float sa, float sb, float lend, out bool inside) {
         vec3 th = normalize((1.0 - C.x - C.y) * gT0 + C.x * gT1 + C.y * gT2);
         if (shadowed(frame.eye + lambda * gRayScale * gView, th, kNoObject)) continue;
       }
+      if (occluded(frame.eye + lambda * gRayScale * gView)) continue;
       float weight = 0.5 * (b - a) * dlds * gRayScale;
       for (int c = 0; c < 3; ++c) radiance[c] += g[c] > 0.0 ? weight * exp(log(g[c]) - at[c]) : 0.0;
     }
@@ -435,15 +448,17 @@ void main() {
   uint object;
   float lobject = kHasObjects ? objectsAlong(vec3(frame.eye), gDir, nObject, object) : 3.0e38;
   float lreceiver = min(lfloor, lobject);
-  float lend = min(min(pE2.w / gRayScale, hostViewDepth(gl_FragCoord.xy)), lreceiver);
+  float lhost = hostViewDepth(gl_FragCoord.xy);
+  float lend = min(min(pE2.w / gRayScale, lhost), lreceiver);
   bool crossed = lIn < lend && lOut > lIn && lOut < 1.0e38;
-  vec3 radiance = vec3(0.0), receiverLight = vec3(0.0);
+  vec3 radiance = vec3(0.0), receiverLight = vec3(0.0), hostLight = vec3(0.0);
   if (crossed && kShading == kShadingFull) {
-    bool onReceiver = false;
+    bool onReceiver = false, onHost = false;
     LIGHTSHAFTS_RARELY(lOut > lend) {  // the ray ends in this piece
       cOut = coordsOnRay(lend, mix(cIn, cOut, (lend - lIn) / (lOut - lIn)));
       lOut = lend;
       onReceiver = kHasReceivers && lend == lreceiver;
+      onHost = lend == lhost && lhost < lreceiver;
     }
     radiance = litIntegral(lIn, cIn, lOut, cOut);
     LIGHTSHAFTS_RARELY(kHasReceivers && onReceiver) {  // a receiver shows the beam's irradiance directly: converge its coordinates there
@@ -456,6 +471,16 @@ void main() {
       receiverLight = receiverRadianceAt(C, lOut, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
                                      floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object);
     }
+#ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
+    LIGHTSHAFTS_RARELY(onHost) {  // the host's surface: the beam's irradiance there, for its own lighting
+      vec3 C = cOut;
+      if (!gAffine) {
+        invertVolumePoint(gA, gT, lOut * gDir, C, kFloorNewtonSteps);
+        if (!plausible(C, kCoordsTolerance)) C = cOut;
+      }
+      hostLight = beamIrradianceAt(C, lOut);
+    }
+#endif
   }
   radiance += receiverLight;
   // A folded piece: the in-scattered light of every preimage, integrated over s (foldedLight),
@@ -471,6 +496,9 @@ void main() {
     radiance = foldedLight(sa, sb, lend, anyInside) + receiverLight;
     crossed = anyInside || any(greaterThan(receiverLight, vec3(0.0)));
   }
+#ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
+  outIrradiance = vec4(hostLight, 0.0);
+#endif
   if (kShading == kShadingCount) {
     outColor = vec4(crossed ? 1.0 : 0.0, 1.0, 0.0, 0.0);
     return;

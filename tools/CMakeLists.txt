@@ -38,6 +38,8 @@ namespace lightshafts::bench {
 struct PresetFile { const char* name; const char* json; };
 inline constexpr PresetFile kPresetFiles[] = {
 ${bench_presets}};
+// Where the presets' mesh files are (docs/scenes of the source tree this bench was built from).
+inline constexpr const char* kPresetDirectory = \"${PROJECT_SOURCE_DIR}/docs/scenes\";
 }  // namespace lightshafts::bench
 " @ONLY)
 # Its --json is written by Google Benchmark (libbenchmark-dev), bench/json_output.h.
@@ -49,7 +51,8 @@ target_link_libraries(lightshafts-bench PRIVATE lightshafts_tool_common benchmar
 # lightshafts-host-example: a host engine in miniature (its own instance, device, depth buffer and
 # object pipeline) that embeds the renderer; links the system Vulkan loader like a real host.
 find_package(Vulkan REQUIRED)
-lightshafts_embed_shaders(lightshafts_host_shaders host_spv ${CMAKE_CURRENT_SOURCE_DIR}/host_example object.vert object.frag)
+lightshafts_embed_shaders(lightshafts_host_shaders host_spv ${CMAKE_CURRENT_SOURCE_DIR}/host_example object.vert object.frag
+  object_lit.frag)
 add_executable(lightshafts-host-example host_example/main.cpp)
 target_link_libraries(lightshafts-host-example PRIVATE lightshafts_tool_common lightshafts_host_shaders Vulkan::Vulkan
   lightshafts_warnings)

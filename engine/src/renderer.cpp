@@ -11,6 +11,7 @@
 
 #include "frame/frame_uniforms.h"
 #include "frame/host_images.h"
+#include "frame/occluder_projection.h"
 #include "frame/surface_lod_buffers.h"
 #include "gpu/device.h"
 #include "gpu/requirements.h"
@@ -20,6 +21,7 @@
 #include "passes/composite_pass.h"
 #include "passes/conventional_pass.h"
 #include "passes/decompose_pass.h"
+#include "passes/occluder_tiles_pass.h"
 #include "passes/shafts_pass.h"
 #include "passes/surface_pass.h"
 
@@ -53,6 +55,7 @@ struct Renderer::Impl {
   std::shared_ptr<passes::DecomposePass> decomposePass;
   std::shared_ptr<passes::ShaftsPass> shaftsPass;
   std::shared_ptr<passes::CompositePass> compositePass;
+  std::unique_ptr<passes::OccluderTilesPass> occluderTilesPass;  // made by the first frame with host occluders
   std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
   uint32_t shading = gpu::kShadingFull;  // setTrivialShading / setCrossingCount
 
@@ -73,6 +76,7 @@ struct Renderer::Impl {
     bool conventional = false;  // the slot's last frame used the conventional method
     uint64_t sceneVersion = 0;  // Impl::sceneVersion when the slot's last frame was recorded
     uint32_t volumes = 0;       // volumes drawn by the slot's last frame (level of detail)
+    std::shared_ptr<gpu::Buffer> occluderTiles;  // kBindingOccluderTiles: the host occluders' tile minima
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -80,6 +84,10 @@ struct Renderer::Impl {
 
   // Shared across slots (each pass waits for the previous frame's uses of what it overwrites).
   std::shared_ptr<gpu::Buffer> surface, counts, vertices;
+  // The meshes' triangles (kBindingObjectTriangles; frame::meshTriangleData), written once per
+  // scene that changes them: a new buffer each time, the old one retired (frames in flight read it).
+  std::shared_ptr<gpu::Buffer> objectTriangles;
+  std::vector<glm::vec4> objectTriangleData;
   uint64_t version = 0;  // changes whenever one of them is replaced (passes rewrite their descriptors)
   uint32_t gridN = 0;
   uint32_t capacity = 0;         // triangles per batch (the vertex buffer's size)
@@ -122,14 +130,15 @@ struct Renderer::Impl {
     return 3 * (decomposition == Decomposition::Volumes ? sizeof(gpu::HullVertexGpu) : sizeof(gpu::ShaftVertexGpu));
   }
   void planBatches(const Slot& slot);
-  void ensureVariants(bool depth);
+  void ensureVariants(bool depth, bool occluders, bool irradiance);
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
   passes::FrameBuffers prepareSlot(const FrameInputs& frame, const frame::HostImages& host);
   void recordPlaceholderLayout(VkCommandBuffer cmd);
   void recordCompute(VkCommandBuffer cmd, const passes::FrameBuffers& fb, bool conventional);
-  void recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target, bool conventional);
+  void recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target, const IrradianceTarget* irradiance,
+                     bool conventional);
   void recordComposite(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target);
-  void beginScope(VkCommandBuffer cmd, const FrameTarget& target) const;
+  void beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance = nullptr) const;
   void orderScopes(VkCommandBuffer cmd) const;
 };
 
@@ -301,6 +310,11 @@ void Renderer::Impl::checkSceneFits(uint32_t n) const {
 // method draw the grid as given).
 constexpr double kLodMaxCellExtinctionLengths = 10.0;
 
+// Tiles of kOccluderTile^2 texels of a host occluder map (occluder_tiles.comp).
+static uint32_t occluderTileCount(const OccluderDepth& o) {
+  return ((o.width + gpu::kOccluderTile - 1) / gpu::kOccluderTile) * ((o.height + gpu::kOccluderTile - 1) / gpu::kOccluderTile);
+}
+
 static Scene drawnScene(const Scene& s) {
   Scene drawn = s;
   const bool flat = std::all_of(s.surface.waves.begin(), s.surface.waves.end(), [](const Wave& w) { return w.amplitude == 0.0; });
@@ -358,18 +372,28 @@ void Renderer::Impl::applyScene(const Scene& given) {
   const uint32_t perVolume = decomposition == Decomposition::Volumes ? kHullTrianglesPerVolumeGuess : kTetTrianglesPerVolumeGuess;
   plannedTriangles = s.render.method == Method::Conventional ? 0 : uint32_t(std::min<uint64_t>(uint64_t(volumes) * perVolume, ~0u));
   ensureVertexCapacity(plannedTriangles);
+  std::vector<glm::vec4> triangles = frame::meshTriangleData(s);
+  if (!objectTriangles || triangles != objectTriangleData) {
+    auto buffer = std::make_shared<gpu::Buffer>(dev, VkDeviceSize(triangles.size() * sizeof(glm::vec4)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                                gpu::MemoryKind::HostVisible, "mesh triangles");
+    std::memcpy(buffer->mapped(), triangles.data(), triangles.size() * sizeof(glm::vec4));
+    retire(std::exchange(objectTriangles, std::move(buffer)));
+    objectTriangleData = std::move(triangles);
+    ++version;
+  }
   ++sceneVersion;
   if (!surfacePass) surfacePass = std::make_unique<passes::SurfacePass>(passCtx);
   if (s.render.method == Method::Conventional && !conventionalPass)
     conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
-  ensureVariants(compositePass ? compositePass->variant().depth : false);
+  ensureVariants(compositePass ? compositePass->variant().depth : false, shaftsPass ? shaftsPass->variant().occluders : false,
+                 shaftsPass ? shaftsPass->variant().irradiance : false);
   hasScene = true;
 }
 
 // Pipelines are specialised on the scene's shading needs and on whether a host depth is bound
 // (model only what the frame requires); a change rebuilds them, the old ones are retired.
-void Renderer::Impl::ensureVariants(bool depth) {
+void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance) {
   const Scene& s = scene;
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;
@@ -379,6 +403,8 @@ void Renderer::Impl::ensureVariants(bool depth) {
   sv.depth = depth;
   sv.objects = !s.objects.empty();
   sv.receivers = sv.objects || s.floor.has_value();
+  sv.occluders = occluders;
+  sv.irradiance = irradiance && sv.decomposition == 0;
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
     shaftsPass = std::make_shared<passes::ShaftsPass>(passCtx, info.colorFormat, sv);
@@ -425,7 +451,10 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
     throw gpu::VulkanError("frame slot " + std::to_string(frame.slot) + " is not below framesInFlight " + std::to_string(slots.size()),
                            VK_ERROR_INITIALIZATION_FAILED);
   probeDevice(slots[frame.slot]);
-  const frame::HostImages host(frame.color, frame.depth, info.depthFormat);  // checks the targets
+  const frame::HostImages host(frame.color, frame.depth, info.depthFormat, frame.occluders, frame.irradiance);  // checks the targets
+  if (frame.irradiance && (scene.render.method != Method::Proposed || scene.render.decomposition != Decomposition::Volumes))
+    throw gpu::VulkanError("frame.irradiance needs render.method \"proposed\" with render.decomposition \"volumes\"",
+                           VK_ERROR_FEATURE_NOT_PRESENT);
   const auto cpuStart = std::chrono::steady_clock::now();
   ++frameCounter;
   collectRetired();
@@ -444,8 +473,10 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const FrameInputs& frame) 
   recordPlaceholderLayout(cmd);
   recordCompute(cmd, fb, conventional);
   host.acquire(dev, cmd);
+  if (frame.occluders && !conventional)
+    occluderTilesPass->record(cmd, frame.slot, slot.occluderTiles->handle(), occluderTileCount(*frame.occluders));
   if (slot.statistics) fn.vkCmdResetQueryPool(cmd, slot.statistics.get(), 0, 1);
-  recordBatches(cmd, fb, frame.color, conventional);
+  recordBatches(cmd, fb, frame.color, frame.irradiance, conventional);
   recordComposite(cmd, fb, frame.color);
   // Give the host its images back in the layouts it gave them, ordered before its next use.
   host.release(dev, cmd);
@@ -459,7 +490,7 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   Slot& slot = slots[frame.slot];
   planBatches(slot);
   slot.sceneVersion = sceneVersion;
-  ensureVariants(frame.depth != nullptr);
+  ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr);
   // Waves under level_of_detail auto: the view's restricted quadtree (flat water has drawnScene's grid).
   const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
   const bool lodEnabled = waves && scene.render.levelOfDetail == LevelOfDetail::Auto && scene.render.method == Method::Proposed &&
@@ -467,7 +498,7 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   const frame::FrameLod lod = lodBuffers->prepare(scene, lodEnabled, frame.slot, frame.color.height, sceneVersion,
                                                   [this](std::shared_ptr<void> p) { retire(std::move(p)); });
   if (lod.replaced) ++version;
-  gpu::FrameUniforms u = frame::makeFrameUniforms(scene, frame.color.width, frame.color.height, frame.depth, capacity);
+  gpu::FrameUniforms u = frame::makeFrameUniforms(scene, frame.color.width, frame.color.height, frame.depth, frame.occluders, capacity);
   u.lodIndexed = lod.indexed ? 1u : 0u;
   u.lodBlocks = lod.indexed ? lod.blocks : 0u;
   u.volumeCount = lod.volumes;
@@ -482,13 +513,27 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   res.lodVolumes = lodBuffers->volumes(frame.slot);
   res.lodBlocks = lodBuffers->blocks(frame.slot);
   res.lodScale = lodBuffers->scale();
+  res.objectTriangles = objectTriangles->handle();
+  const uint32_t tiles = frame.occluders ? occluderTileCount(*frame.occluders) : 1;
+  if (!slot.occluderTiles || slot.occluderTiles->size() < VkDeviceSize(tiles) * sizeof(float)) {
+    retire(std::exchange(slot.occluderTiles, std::make_shared<gpu::Buffer>(dev, VkDeviceSize(tiles) * sizeof(float), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                                                           gpu::MemoryKind::DeviceLocal, "occluder tiles")));
+    ++version;
+  }
+  res.occluderTiles = slot.occluderTiles->handle();
   res.version = version;
   res.depth = frame.depth ? VkDescriptorImageInfo{depthSampler.get(), frame.depth->view, host.depthReadLayout()}
                           : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  res.occluders = frame.occluders ? VkDescriptorImageInfo{depthSampler.get(), frame.occluders->view, host.occludersReadLayout()}
+                                  : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   surfacePass->updateBindings(frame.slot, res);
   decomposePass->updateBindings(frame.slot, res);
   shaftsPass->updateBindings(frame.slot, res);
   compositePass->updateBindings(frame.slot, res);
+  if (frame.occluders) {
+    if (!occluderTilesPass) occluderTilesPass = std::make_unique<passes::OccluderTilesPass>(passCtx);
+    occluderTilesPass->updateBindings(frame.slot, res);
+  }
   slot.recorded = true;
   slot.capacity = capacity * batches;
   slot.batches = batches;
@@ -535,17 +580,20 @@ void Renderer::Impl::recordCompute(VkCommandBuffer cmd, const passes::FrameBuffe
   if (timestamps) timer.end(cmd, fb.slot, gpu::GpuTimer::Decomposition);
 }
 
-void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target) const {
-  VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  color.imageView = target.view;
-  color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  color.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
-  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+// A rendering scope on the host's colour target (and, for the shafts, its irradiance output).
+void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance) const {
+  VkRenderingAttachmentInfo color[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}, {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
+  color[0].imageView = target.view;
+  color[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  color[0].loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+  color[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color[1] = color[0];
+  if (irradiance) color[1].imageView = irradiance->view;
   VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
   ri.renderArea = {{0, 0}, {target.width, target.height}};
   ri.layerCount = 1;
-  ri.colorAttachmentCount = 1;
-  ri.pColorAttachments = &color;
+  ri.colorAttachmentCount = irradiance ? 2 : 1;
+  ri.pColorAttachments = color;
   const VkViewport vp{0, 0, float(target.width), float(target.height), 0, 1};
   const VkRect2D sc{{0, 0}, {target.width, target.height}};
   fn.vkCmdBeginRendering(cmd, &ri);
@@ -571,7 +619,7 @@ void Renderer::Impl::orderScopes(VkCommandBuffer cmd) const {
 // its own (additive, so the order of the scopes is the order of the slots: the image stays
 // reproducible). With more than one batch the raster scope includes the later batches' emits.
 void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target,
-                                   bool conventional) {
+                                   const IrradianceTarget* irradiance, bool conventional) {
   Slot& slot = slots[fb.slot];
   if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Raster);
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
@@ -580,7 +628,7 @@ void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffe
       orderScopes(cmd);
       decomposePass->recordEmit(cmd, fb, b, capacity);
     }
-    beginScope(cmd, target);
+    beginScope(cmd, target, conventional ? nullptr : irradiance);
     if (conventional) conventionalPass->record(cmd, fb.slot);
     else shaftsPass->record(cmd, fb, b);
     fn.vkCmdEndRendering(cmd);
@@ -639,6 +687,11 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const DeviceInfo& info) {
 
 Status Renderer::setScene(const Scene& scene) {
   return guarded([&] { impl_->applyScene(scene); });
+}
+
+Result<OccluderProjection> Renderer::occluderProjection() const {
+  if (!impl_->hasScene) return Error{"occluderProjection: no scene (call setScene first)", VK_ERROR_INITIALIZATION_FAILED};
+  return frame::occluderProjection(impl_->scene);
 }
 
 Status Renderer::setTrivialShading(bool trivial) {

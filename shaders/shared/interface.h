@@ -15,6 +15,7 @@ using vec2 = glm::vec2;
 using vec3 = glm::vec3;
 using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
+using mat4 = glm::mat4;
 using uint = uint32_t;
 #define LIGHTSHAFTS_CONST constexpr
 #else
@@ -39,6 +40,10 @@ LIGHTSHAFTS_CONST uint kMaxWaves = 64;
 LIGHTSHAFTS_CONST uint kMaxObjects = 16;
 LIGHTSHAFTS_CONST float kObjectBox = 0.0;
 LIGHTSHAFTS_CONST float kObjectSphere = 1.0;
+LIGHTSHAFTS_CONST float kObjectMesh = 2.0;
+// A fragment's segment keeps at most this many disjoint shadow intervals (objects.glsl: a mesh's
+// triangles each add one; beyond it the nearest two merge, darkening the lit gap between them).
+LIGHTSHAFTS_CONST int kMaxShadowParts = 24;
 LIGHTSHAFTS_CONST uint kNoObject = 0xffffffffu;  // a receiver that is the floor
 // The sub-volume vertex buffer holds one batch of triangles (its size stays within the device's
 // maxStorageBufferRange and the renderer's memory budget); a frame emits and draws up to this many
@@ -111,9 +116,14 @@ LIGHTSHAFTS_CONST float kSurfaceSearchSlack = 1.0e-4;
 #define LIGHTSHAFTS_SURFACE_GROUP_SIZE 64
 #define LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE 64
 #define LIGHTSHAFTS_SCAN_GROUP_SIZE 1024
+#define LIGHTSHAFTS_OCCLUDER_TILES_GROUP_SIZE 64
 LIGHTSHAFTS_CONST uint kSurfaceGroupSize = LIGHTSHAFTS_SURFACE_GROUP_SIZE;
 LIGHTSHAFTS_CONST uint kDecomposeGroupSize = LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE;
 LIGHTSHAFTS_CONST uint kScanGroupSize = LIGHTSHAFTS_SCAN_GROUP_SIZE;
+LIGHTSHAFTS_CONST uint kOccluderTilesGroupSize = LIGHTSHAFTS_OCCLUDER_TILES_GROUP_SIZE;
+// Host occluders: the map's texels are summarised per square tile of this side (the least depth in
+// it, occluder_tiles.comp), so a segment's walk skips the tiles it passes in front of.
+LIGHTSHAFTS_CONST uint kOccluderTile = 16;
 
 // ---- bindings (set 0) -----------------------------------------------------------------------------
 LIGHTSHAFTS_CONST uint kBindingFrame = 0;     // FrameUniforms (a read-only storage buffer; common.glsl says why)
@@ -125,6 +135,9 @@ LIGHTSHAFTS_CONST uint kBindingDepth = 5;     // sampler2D of the host's depth (
 LIGHTSHAFTS_CONST uint kBindingLodVolumes = 6;  // LodVolumeGpu[volumeCount] (per slot; read when lodIndexed)
 LIGHTSHAFTS_CONST uint kBindingLodBlocks = 7;   // LodBlockGpu[lodBlocks] (per slot)
 LIGHTSHAFTS_CONST uint kBindingLodScale = 8;    // float[lodBlocks]: each coarse block's flux scale (lod_flux.comp)
+LIGHTSHAFTS_CONST uint kBindingObjectTriangles = 9;  // vec4[3 * triangles]: the meshes' triangles (xyz; scene coordinates)
+LIGHTSHAFTS_CONST uint kBindingOccluders = 10;  // sampler2D of the host's occluder depth in light space (optional)
+LIGHTSHAFTS_CONST uint kBindingOccluderTiles = 11;  // float[tiles]: each kOccluderTile^2 tile's least depth (per slot)
 
 // LodVolumeGpu.block of a volume that is one triangle of a grid cell (its flux needs no scale).
 LIGHTSHAFTS_CONST uint kLodFineVolume = 0xffffffffu;
@@ -149,6 +162,7 @@ LIGHTSHAFTS_CONST uint kSpecHasDepth = 5;    // host depth buffer bound
 LIGHTSHAFTS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading* (bench limit and count modes)
 LIGHTSHAFTS_CONST uint kSpecHasObjects = 7;  // volumes.frag: scene.objects present (their shadows split the segments)
 LIGHTSHAFTS_CONST uint kSpecHasReceivers = 8;  // volumes.frag: a floor or objects present (view rays may end on them)
+LIGHTSHAFTS_CONST uint kSpecHasOccluders = 9;  // volumes.frag: a host occluder depth bound (FrameInputs::occluders)
 
 // Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
 LIGHTSHAFTS_CONST uint kShadingFull = 0u;
@@ -179,8 +193,10 @@ struct FrameUniforms {
   uint lodIndexed;     uint lodBlocks;          uint foldPreimages;   uint lodPad1;  // (above); render.fold_preimages 0/1
   vec3 floorAlbedo;    float floorDepth;        // the floor z = -floorDepth (0: none) and its albedo (rgb)
   uint objectCount;    uint objectPad0;         uint objectPad1;      uint objectPad2;  // scene.objects (<= kMaxObjects)
-  // Object i: objectShape[i] = (min, kObjectBox) or (centre, kObjectSphere); objectSize[i] = (max, 0)
-  // or (radius, 0, 0, 0); objectAlbedo[i] = (albedo, 0).
+  // Object i: objectShape[i] = (min, kObjectBox), (centre, kObjectSphere) or (bounding box min,
+  // kObjectMesh); objectSize[i] = (max, 0), (radius, 0, 0, 0) or (bounding box max, first triangle);
+  // objectAlbedo[i] = (albedo, 0) or, for a mesh, (albedo, triangle count). The mesh's two numbers
+  // are floats holding integers (exact below 2^24; limits().maxMeshTriangles is 2^16).
   vec4 objectShape[kMaxObjects];
   vec4 objectSize[kMaxObjects];
   vec4 objectAlbedo[kMaxObjects];
@@ -190,6 +206,11 @@ struct FrameUniforms {
   // composite's surface search (96 steps x the waves) took 40 % longer; common.glsl's wave(i)
   // names the lanes.
   vec4 waves[kMaxWaves];
+  // Host occluders (renderer.h: OccluderDepth): scene coordinates -> light-space clip (x, y in
+  // [-1, 1], depth in [0, 1]); the map's size in texels; the depth bias a point must exceed the
+  // stored depth by to be in shadow. Read only where kSpecHasOccluders is set.
+  mat4 occluderWorldToClip;
+  vec2 occluderTexels; float occluderBias; uint occluderTilesX;  // the map's width in tiles (kOccluderTile)
 };
 
 struct SurfaceVertexGpu {
@@ -261,7 +282,7 @@ struct ConventionalVertexGpu {
 
 #ifdef __cplusplus
 static_assert(sizeof(ConventionalVertexGpu) == 32);
-static_assert(sizeof(FrameUniforms) == 16 * 18 + 48 * kMaxObjects + 16 * kMaxWaves);
+static_assert(sizeof(FrameUniforms) == 16 * 18 + 48 * kMaxObjects + 16 * kMaxWaves + 80);
 // std430 offsets of FrameUniforms (a vec3 starts a 16-byte slot; the scalar after it fills it).
 static_assert(offsetof(FrameUniforms, tanHalfFovX) == 12 && offsetof(FrameUniforms, right) == 16);
 static_assert(offsetof(FrameUniforms, maxDistance) == 44 && offsetof(FrameUniforms, nearPlane) == 60);
@@ -274,6 +295,7 @@ static_assert(offsetof(FrameUniforms, minPieces) == 208 && offsetof(FrameUniform
 static_assert(offsetof(FrameUniforms, depthB) == 236 && offsetof(FrameUniforms, lodIndexed) == 240);
 static_assert(offsetof(FrameUniforms, floorDepth) == 268 && offsetof(FrameUniforms, objectCount) == 272);
 static_assert(offsetof(FrameUniforms, objectShape) == 288 && offsetof(FrameUniforms, waves) == 288 + 48 * kMaxObjects);
+static_assert(offsetof(FrameUniforms, occluderWorldToClip) == 288 + 48 * kMaxObjects + 16 * kMaxWaves);
 static_assert(sizeof(SurfaceVertexGpu) == 48);
 static_assert(sizeof(ShaftVertexGpu) == 48);
 static_assert(sizeof(HullVertexGpu) == 32);

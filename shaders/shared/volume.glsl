@@ -6,6 +6,7 @@
 
 #include "volume_view.glsl"
 #include "objects.glsl"
+#include "occluders.glsl"
 
 layout(std430, set = 0, binding = kBindingSurface) readonly buffer SurfaceBuf { SurfaceVertexGpu sv[]; };
 layout(std430, set = 0, binding = kBindingLodScale) readonly buffer LodScaleBuf { float lodScale[]; };
@@ -82,9 +83,23 @@ vec3 receiverRadianceAt(vec3 C, float lambda, vec3 n, vec3 albedo, uint id) {
   float irradiance, path;
   beamAt(C, th, irradiance, path);
   float facing = max(0.0, -dot(n, th));
-  if (!(facing > 0.0) || (frame.objectCount > 0u && shadowed(frame.eye + lambda * gRayScale * gView, th, id))) return vec3(0.0);
+  vec3 y = frame.eye + lambda * gRayScale * gView;
+  if (!(facing > 0.0) || (frame.objectCount > 0u && shadowed(y, th, id)) || occluded(y)) return vec3(0.0);
   vec3 a = frame.extinction * (path + lambda * gRayScale);
   return albedo * (1.0 / kPi) * frame.sunIrradiance * (irradiance * facing) * exp(-a);
+}
+
+// The beams' irradiance E_perp V where the view ray ends at parameter lambda inside this volume at C
+// (the host's irradiance output: renderer.h, FrameInputs::irradiance): perpendicular to the beam,
+// attenuated along it, zero in the shadows of the scene's objects and the host's occluders; the
+// host applies its own surface's cosine and the water between it and the eye.
+vec3 beamIrradianceAt(vec3 C, float lambda) {
+  vec3 th;
+  float irradiance, path;
+  beamAt(C, th, irradiance, path);
+  vec3 y = frame.eye + lambda * gRayScale * gView;
+  if ((frame.objectCount > 0u && shadowed(y, th, kNoObject)) || occluded(y)) return vec3(0.0);
+  return frame.sunIrradiance * irradiance * exp(-frame.extinction * path);
 }
 
 #endif

@@ -111,8 +111,33 @@ TEST_F(HostExample, BoxInTheDefaultSceneIsValidationClean) {
   EXPECT_GT(imageMean(img), 0.0);
 }
 
+// The box handed over as an occluder and lit by the irradiance output (the default): over the
+// scene's floor (docs/scenes/floor.json), against the same frame with --no-occluder-shadow, its top
+// gets brighter (the refracted sun, caustics) and the floor and water in its shadow darker.
+TEST_F(HostExample, BoxShadowsTheFloorAndCarriesTheSunlight) {
+  const fs::path scene = dataDir().parent_path().parent_path() / "docs" / "scenes" / "floor.json";
+  const std::string args = "--scene " + scene.string() + " --width 96 --height 72 --resolution 48 --box 5,0.5,-5,0.8,0.8,0.8 -q ";
+  const fs::path lit = dir_ / "lit.exr", plain = dir_ / "plain.exr";
+  const ToolRun a = runTool("lightshafts-host-example", args + "--sync-validation --out " + lit.string());
+  ASSERT_EQ(a.code, 0) << a.out;
+  const ToolRun b = runTool("lightshafts-host-example", args + "--no-occluder-shadow --out " + plain.string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  const ImageRgb x = readExr(lit), y = readExr(plain);
+  ASSERT_TRUE(allFinite(x));
+  size_t brighter = 0, darker = 0;
+  for (uint32_t j = 0; j < x.height; ++j)
+    for (uint32_t i = 0; i < x.width; ++i) {
+      const double p = x.at(i, j)[1], q = y.at(i, j)[1];
+      if (p > 1.5 * q + 1e-3) ++brighter;
+      if (p < 0.7 * q) ++darker;
+    }
+  std::printf("[ host example ] %zu pixels lit by the sun on the box, %zu darker in its shadow\n", brighter, darker);
+  EXPECT_GT(brighter, 30u);  // of the box's top, about 14 x 6 pixels: 59 measured
+  EXPECT_GT(darker, 100u);   // its shadow on the floor and in the water
+}
+
 TEST_F(HostExample, BadInputExits2) {
-  for (const char* args : {"--object sphere", "--wall-depth -1", "--box 1,2,3", "--method reference", "--out x.png"}) {
+  for (const char* args : {"--object sphere", "--wall-depth -1", "--box 1,2,3", "--method reference", "--out x.png", "--box-albedo 2"}) {
     const ToolRun h = runTool("lightshafts-host-example", std::string(args) + " -q");
     EXPECT_EQ(h.code, 2) << args << ": " << h.out;
   }

@@ -120,6 +120,10 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
     EXPECT_EQ(a.objects[i].shape == SceneObject::Shape::Sphere ? a.objects[i].radius : 0.0,
               b.objects[i].shape == SceneObject::Shape::Sphere ? b.objects[i].radius : 0.0);
     EXPECT_EQ(a.objects[i].albedo, b.objects[i].albedo);
+    EXPECT_EQ(a.objects[i].meshFile, b.objects[i].meshFile);
+    EXPECT_EQ(a.objects[i].meshScale, b.objects[i].meshScale);
+    EXPECT_EQ(a.objects[i].meshTranslate, b.objects[i].meshTranslate);
+    EXPECT_EQ(a.objects[i].triangles, b.objects[i].triangles);
   }
 }
 
@@ -136,9 +140,9 @@ void expectWellFormedMessage(const std::string& m) {
 }
 
 // The message parseScene(text) fails with ("" plus a test failure if it does not fail).
-std::string errorOf(const std::string& text) {
+std::string errorOf(const std::string& text, const std::string& baseDirectory = {}) {
   try {
-    parseScene(text);
+    parseScene(text, baseDirectory);
   } catch (const SceneError& e) {
     expectWellFormedMessage(e.what());
     return e.what();
@@ -229,7 +233,8 @@ TEST(SceneJson, ManualExamplesAreValid) {
     at = end + 3;
   }
   ASSERT_GE(blocks.size(), 2u);
-  for (const std::string& b : blocks) EXPECT_NO_THROW(parseScene(b)) << b;
+  const std::string meshes = (manual.parent_path() / "scenes").string();  // the examples' mesh files (rock.obj)
+  for (const std::string& b : blocks) EXPECT_NO_THROW(parseScene(b, meshes)) << b;
   EXPECT_EQ(blocks.back(), readText(dataDir() / "scenes" / "default.json"));
   EXPECT_EQ(blocks.back(), sceneToJson(defaultScene()));
 }
@@ -278,9 +283,15 @@ const std::map<std::string, BadCase>& badCases() {
       {"object_above_the_waves.json", {"objects[0]: must lie wholly below the lowest possible surface point z = -0.1 m", "top is at z = -0.05 m"}},
       {"object_zero_radius.json", {"objects[0].sphere.radius: must be in (0, 100000] m", "got 0"}},
       {"object_box_inverted.json", {"objects[0].box: min must be below max on every axis", ""}},
-      {"object_mesh.json", {"objects[0].mesh: meshes are not supported yet", "\"sphere\""}},
+      {"object_mesh_missing_file.json", {"objects[0].mesh: cannot read mesh file \"", "does_not_exist.obj\": No such file or directory"}},
+      {"object_mesh_nan_vertex.json", {"objects[0].mesh: mesh file \"", "nan_vertex.obj\", line 2: vertex coordinate \"nan\" is not a finite number"}},
+      {"object_mesh_bad_index.json", {"objects[0].mesh: mesh file \"", "face 1 refers to vertex 9 of 3"}},
+      {"object_mesh_no_faces.json", {"objects[0].mesh: mesh file \"", "no_faces.obj\" has no faces"}},
+      {"object_mesh_zero_scale.json", {"objects[0].mesh.scale: must be > 0, got 0", ""}},
+      {"object_mesh_without_file.json", {"objects[0].mesh: needs \"file\"", "relative to the scene file's folder"}},
+      {"object_mesh_above_the_waves.json", {"objects[0]: must lie wholly below the lowest possible surface point", "top is at z = 0.5 m"}},
       {"object_around_the_camera.json", {"objects[0]: the camera", "is inside it"}},
-      {"object_two_shapes.json", {"objects[0]: expected exactly one of \"box\" or \"sphere\"", ""}},
+      {"object_two_shapes.json", {"objects[0]: expected exactly one of \"box\", \"sphere\" or \"mesh\"", ""}},
       {"object_albedo_above_one.json", {"objects[0].albedo: must be in [0, 1] in every channel", "2"}},
       {"objects_not_array.json", {"objects: expected an array of objects", ""}},
       {"unknown_nested_key.json", {"camera.fov: unknown key", "fov_y_deg"}},
@@ -350,9 +361,57 @@ TEST(SceneJson, EveryBadFileFailsNamingItsKey) {
     LIGHTSHAFTS_EXPECT_PREFIX(message, it->second.prefix);
     EXPECT_NE(message.find(it->second.contains), std::string::npos) << message;
     // parseScene on the same text says the same thing.
-    EXPECT_EQ(errorOf(readText(f)), message);
+    EXPECT_EQ(errorOf(readText(f), f.parent_path().string()), message);
   }
   for (const auto& [name, c] : badCases()) EXPECT_TRUE(seen.count(name)) << "missing tests/data/bad/" << name;
+}
+
+// Meshes: read relative to the scene file's folder with scale and translate applied, quads
+// triangulated; written back with the resolved path, so the written scene reads back from anywhere.
+TEST(SceneJson, MeshesReadRelativeToTheSceneFileAndRoundTrip) {
+  const Scene s = loadScene((dataDir() / "fuzz_seeds" / "meshes.json").string());
+  ASSERT_EQ(s.objects.size(), 2u);
+  const SceneObject& cube = s.objects[0];
+  EXPECT_EQ(cube.shape, SceneObject::Shape::Mesh);
+  EXPECT_EQ(cube.triangles.size(), 12u);  // six quads
+  EXPECT_EQ(cube.min, (Vec3{4, -1, -7}));  // scale 2, translate (4, -1, -7)
+  EXPECT_EQ(cube.max, (Vec3{6, 1, -5}));
+  EXPECT_EQ(fs::path(cube.meshFile), (dataDir() / "meshes" / "cube.obj").lexically_normal());
+  EXPECT_EQ(s.objects[1].triangles.size(), 28u);
+  const std::string text = sceneToJson(s);
+  EXPECT_NE(text.find((dataDir() / "meshes" / "cube.obj").lexically_normal().string()), std::string::npos) << text;
+  expectSceneEq(parseScene(text, "/"), s, "written and read back");
+  // The same text from another folder: the relative path no longer resolves, and the error says where it looked.
+  const std::string msg = errorOf(readText(dataDir() / "fuzz_seeds" / "meshes.json"), "/nonexistent");
+  EXPECT_EQ(msg.rfind("objects[0].mesh: cannot read mesh file \"/meshes/cube.obj\"", 0), 0u) << msg;
+}
+
+TEST(SceneJson, MeshesBuiltInCodeAreValidated) {
+  Scene s = defaultScene();
+  SceneObject m;
+  m.shape = SceneObject::Shape::Mesh;
+  m.triangles = {{Vec3{4, 0, -8}, Vec3{6, 0, -8}, Vec3{5, 1, -6}}};
+  s.objects = {m};
+  EXPECT_NO_THROW(validateScene(s));
+  EXPECT_THROW(sceneToJson(s), SceneError);  // no file to write
+  s.objects[0].triangles[0][1][2] = std::nan("");
+  EXPECT_THROW(validateScene(s), SceneError);
+  s.objects[0].triangles.clear();
+  EXPECT_THROW(validateScene(s), SceneError);
+  // A closed mesh around the camera: "inside it", found by the parity of crossings.
+  const Scene cube = loadScene((dataDir() / "fuzz_seeds" / "meshes.json").string());
+  s = cube;
+  s.camera.position = {5, 0, -6};
+  s.camera.lookAt = {10, 0, -6};
+  try {
+    validateScene(s);
+    ADD_FAILURE() << "the camera inside the cube validated";
+  } catch (const SceneError& e) {
+    EXPECT_STREQ(e.what(), "objects[0]: the camera ([5, 0, -6]) is inside it");
+  }
+  s.camera.position = {5, 0, -4.9};  // just above it
+  s.camera.lookAt = {10, 0, -4.9};
+  EXPECT_NO_THROW(validateScene(s));
 }
 
 TEST(SceneJson, BriefExampleMessagesVerbatim) {
@@ -907,10 +966,13 @@ std::string mutateDom(const std::string& seed, std::mt19937& rng) {
       Json(1e300), Json(-1e300), Json(1e-320), Json(5e-324), Json(1e6), Json(1e30), Json(2147483648.0), Json(4294967296.0),
       Json(std::numeric_limits<int64_t>::max()), Json(-1e-300), Json(1e5), Json(100001), Json(89.9), Json(90), Json(90.0000001),
       Json::array({1e308, 1e308, 1e308}), Json::array({-1e308, 0, 1e308}), Json::array({"NaN", 0, 0}),
-      Json::array({Json::array({1}), 2, 3}), Json::object({{"amplitude", 1e300}, {"wavelength", 1e-300}})};
+      Json::array({Json::array({1}), 2, 3}), Json::object({{"amplitude", 1e300}, {"wavelength", 1e-300}}),
+      Json("../meshes/cube.obj"), Json("../meshes/u_prism.obj"), Json("../meshes/nan_vertex.obj"), Json(".."),
+      Json::object({{"file", "../meshes/cube.obj"}, {"translate", Json::array({5, 0, -8})}})};
   static const std::vector<std::string> kKeys = {"camera", "sun", "water", "surface", "sky", "render", "position", "look_at",
                                                  "up", "width", "height", "g", "model", "phase", "waves", "amplitude",
-                                                 "wavelength", "resolution", "slabs", "segments", "radiance", "bogus"};
+                                                 "wavelength", "resolution", "slabs", "segments", "radiance", "bogus",
+                                                 "mesh", "file", "scale", "translate"};
   const auto below = [&](size_t n) { return std::uniform_int_distribution<size_t>(0, n - 1)(rng); };
   Json doc = Json::parse(seed);
   const int edits = 1 + static_cast<int>(below(3));
@@ -957,9 +1019,10 @@ std::string mutateDom(const std::string& seed, std::mt19937& rng) {
 
 TEST(SceneJson, FuzzMutatedSeedsNeverEscapeAsAnythingButSceneError) {
   std::vector<std::string> seeds;
+  const std::string seedDir = (dataDir() / "fuzz_seeds").string();  // meshes.json's file is relative to it
   for (const auto& f : jsonFiles(dataDir() / "fuzz_seeds")) {
     seeds.push_back(readText(f));
-    EXPECT_NO_THROW(parseScene(seeds.back())) << "seed " << f << " must be valid";
+    EXPECT_NO_THROW(parseScene(seeds.back(), seedDir)) << "seed " << f << " must be valid";
   }
   ASSERT_FALSE(seeds.empty()) << "no seeds under " << dataDir() / "fuzz_seeds";
 
@@ -982,7 +1045,7 @@ TEST(SceneJson, FuzzMutatedSeedsNeverEscapeAsAnythingButSceneError) {
     const int rounds = iterations % 2 == 0 ? static_cast<int>(rng() % 2) : rng() % 8 == 0 ? 2 + static_cast<int>(rng() % 3) : 1;
     for (int r = 0; r < rounds; ++r) text = mutate(std::move(text), rng);
     try {
-      const Scene s = parseScene(text);
+      const Scene s = parseScene(text, seedDir);
       ++accepted;
       validateScene(s);
       Scene back = parseScene(sceneToJson(s));

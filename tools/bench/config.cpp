@@ -235,7 +235,7 @@ std::vector<std::string> presetNames() {
 Scene presetScene(const std::string& name) {
   if (name == "default") return defaultScene();
   for (const auto& p : kPresetFiles)
-    if (name == p.name) return parseScene(p.json);
+    if (name == p.name) return parseScene(p.json, kPresetDirectory);
   std::string names;
   for (const std::string& n : presetNames()) names += (names.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown preset \"" + name + "\" (presets: " + names + ")");

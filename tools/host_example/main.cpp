@@ -17,6 +17,7 @@
 // headers (DeviceInfo + record()), so it proves that nothing internal is needed to embed it.
 #include <CLI/CLI.hpp>
 #include <host_spv/object_frag.h>
+#include <host_spv/object_lit_frag.h>
 #include <host_spv/object_vert.h>
 #include <vulkan/vulkan.h>
 
@@ -249,13 +250,20 @@ void viewProjection(const CameraBasis& b, double zNear, float m[16]) {
 
 class ObjectPass {
  public:
-  ObjectPass(const Host& host, VkFormat colour, VkFormat depth) : dev_(host.device) {
+  // colour VK_FORMAT_UNDEFINED: a depth-only pass (vertex stage only), for the light-space occluder
+  // depth. With `lit` (the water's extinction rgb and the eye xyz): the host's lighting of the object
+  // by the renderer's irradiance output (object_lit.frag), added over the object's own pixels.
+  ObjectPass(const Host& host, VkFormat colour, VkFormat depth, const std::array<float, 6>* lit = nullptr) : dev_(host.device) {
     VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(ObjectPush)};
     VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     lci.pushConstantRangeCount = 1;
     lci.pPushConstantRanges = &range;
+    if (lit) createIrradianceSet();
+    lci.setLayoutCount = lit ? 1 : 0;
+    lci.pSetLayouts = &setLayout_;
     check(vkCreatePipelineLayout(dev_, &lci, nullptr, &layout_), "vkCreatePipelineLayout");
-    VkShaderModule vs = module(kObjectVertSpv, sizeof kObjectVertSpv), fs = module(kObjectFragSpv, sizeof kObjectFragSpv);
+    VkShaderModule vs = module(kObjectVertSpv, sizeof kObjectVertSpv),
+                   fs = lit ? module(kObjectLitFragSpv, sizeof kObjectLitFragSpv) : module(kObjectFragSpv, sizeof kObjectFragSpv);
     VkPipelineShaderStageCreateInfo st[2]{{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}, {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
     st[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
     st[0].module = vs;
@@ -263,6 +271,10 @@ class ObjectPass {
     st[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
     st[1].module = fs;
     st[1].pName = "main";
+    VkSpecializationMapEntry entries[6];
+    for (uint32_t k = 0; k < 6; ++k) entries[k] = {k, uint32_t(k * sizeof(float)), sizeof(float)};
+    VkSpecializationInfo spec{6, entries, sizeof(float) * 6, lit ? lit->data() : nullptr};
+    if (lit) st[1].pSpecializationInfo = &spec;
     VkPipelineVertexInputStateCreateInfo vin{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
@@ -279,19 +291,30 @@ class ObjectPass {
     ds.depthCompareOp = VK_COMPARE_OP_LESS;
     VkPipelineColorBlendAttachmentState ba{};
     ba.colorWriteMask = 0xf;
+    if (lit) {  // over the object's own pixels, added to them
+      ds.depthWriteEnable = VK_FALSE;
+      ds.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+      ba.blendEnable = VK_TRUE;
+      ba.srcColorBlendFactor = ba.dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
+      ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
+      ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+      ba.colorBlendOp = ba.alphaBlendOp = VK_BLEND_OP_ADD;
+      ba.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT;
+    }
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    cb.attachmentCount = 1;
+    const bool depthOnly = colour == VK_FORMAT_UNDEFINED;
+    cb.attachmentCount = depthOnly ? 0 : 1;
     cb.pAttachments = &ba;
     const VkDynamicState dyn[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dy.dynamicStateCount = 2;
     dy.pDynamicStates = dyn;
     VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    ri.colorAttachmentCount = 1;
+    ri.colorAttachmentCount = depthOnly ? 0 : 1;
     ri.pColorAttachmentFormats = &colour;
     ri.depthAttachmentFormat = depth;
     VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &ri};
-    gci.stageCount = 2;
+    gci.stageCount = depthOnly ? 1 : 2;
     gci.pStages = st;
     gci.pVertexInputState = &vin;
     gci.pInputAssemblyState = &ia;
@@ -310,8 +333,22 @@ class ObjectPass {
   ~ObjectPass() {
     vkDestroyPipeline(dev_, pipeline_, nullptr);
     vkDestroyPipelineLayout(dev_, layout_, nullptr);
+    if (pool_) vkDestroyDescriptorPool(dev_, pool_, nullptr);
+    if (setLayout_) vkDestroyDescriptorSetLayout(dev_, setLayout_, nullptr);
+    if (sampler_) vkDestroySampler(dev_, sampler_, nullptr);
+  }
+  // The lit pass: the irradiance image it samples, in SHADER_READ_ONLY_OPTIMAL when drawn.
+  void setIrradiance(VkImageView view) const {
+    VkDescriptorImageInfo ii{sampler_, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set_;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w.pImageInfo = &ii;
+    vkUpdateDescriptorSets(dev_, 1, &w, 0, nullptr);
   }
   void draw(VkCommandBuffer cmd, const ObjectPush& push, uint32_t vertices) const {
+    if (set_) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
     vkCmdDraw(cmd, vertices, 1, 0, 0);
@@ -326,7 +363,33 @@ class ObjectPass {
     check(vkCreateShaderModule(dev_, &ci, nullptr, &m), "vkCreateShaderModule");
     return m;
   }
+  void createIrradianceSet() {
+    VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sl.bindingCount = 1;
+    sl.pBindings = &b;
+    check(vkCreateDescriptorSetLayout(dev_, &sl, nullptr, &setLayout_), "vkCreateDescriptorSetLayout");
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
+    VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pci.maxSets = 1;
+    pci.poolSizeCount = 1;
+    pci.pPoolSizes = &size;
+    check(vkCreateDescriptorPool(dev_, &pci, nullptr, &pool_), "vkCreateDescriptorPool");
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = pool_;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &setLayout_;
+    check(vkAllocateDescriptorSets(dev_, &ai, &set_), "vkAllocateDescriptorSets");
+    VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
+    sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    check(vkCreateSampler(dev_, &sci, nullptr, &sampler_), "vkCreateSampler");
+  }
   VkDevice dev_;
+  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  VkSampler sampler_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
 };
@@ -354,6 +417,7 @@ struct ObjectSpec {
   std::vector<double> box{5.0, -1.2, -3.6, 0.7, 0.7, 0.7};  // centre xyz, half extents xyz [m]
   double wallDepth = 5.0;     // [m] view depth of the wall (left half of the image)
   std::vector<double> colour{0.004, 0.012, 0.016};
+  double albedo = 0.5;  // the box's, for its lighting by the refracted sun
 };
 
 ObjectPush objectPush(const ObjectSpec& o, const CameraBasis& b, double zNear) {
@@ -396,6 +460,12 @@ int main(int argc, char** argv) {
   app.add_option("--wall-depth", object.wallDepth, "View depth [m] of the wall covering the left half of the image")
       ->check(CLI::PositiveNumber);
   app.add_option("--object-colour", object.colour, "The object's own radiance r,g,b")->expected(3)->delimiter(',');
+  app.add_option("--box-albedo", object.albedo, "The box's albedo under the refracted sunlight (default 0.5)")->check(CLI::Range(0.0, 1.0));
+  bool noShadow = false;
+  app.add_flag("--no-occluder-shadow", noShadow,
+               "Do not hand the box to the renderer as an occluder (by default it is also drawn into the light-space "
+               "depth of Renderer::occluderProjection(), shadows the shafts and the scene's floor, and is lit by the "
+               "renderer's irradiance output: its caustics; the wall never is)");
   app.add_option("-o,--out", exrPath, "Write the host's colour target as a float EXR");
   app.add_option("--png", pngPath, "Write a tone-mapped PNG (default host-example.png when no output is given)");
   app.add_flag("--sync-validation", syncValidation, "Validation layer with synchronization validation (also LIGHTSHAFTS_VALIDATION=sync)");
@@ -445,6 +515,9 @@ int main(int argc, char** argv) {
     const CameraBasis basis = basisOf(scene.camera, w, h);
     auto objectPass = std::make_unique<ObjectPass>(host, colourFormat, depthFormat);
 
+    lightshafts::OccluderDepth occluders;  // the host's occluders in light space (set up below)
+    lightshafts::IrradianceTarget irradianceTarget;  // the sunlight at the host's depth (set up below)
+    bool occluding = false;
     // [embed-begin] The integration: create the renderer on the host's device ...
     lightshafts::DeviceInfo info;
     info.instance = host.instance;
@@ -480,10 +553,46 @@ int main(int argc, char** argv) {
       sceneDepth.zNear = float(zNear);  // the host's projection: infinite far plane
       sceneDepth.zFar = 0.0f;
       frame.depth = &sceneDepth;
+      if (occluding) {
+        frame.occluders = &occluders;  // its light-space depth, drawn below
+        frame.irradiance = &irradianceTarget;  // cleared below
+      }
       if (auto s = shafts->record(cmd, frame); !s) throw std::runtime_error(s.error().message);
     };
     // After the GPU finished the slot: shafts->readStats(slot) gives per-pass GPU times.
     // [embed-end]
+
+    // The host's occluders: its object drawn into a depth image of its own with the renderer's
+    // light-space projection (orthographic along the refracted sun), handed over per frame.
+    occluding = object.kind == "box" && !noShadow;
+    auto projection = shafts->occluderProjection();
+    if (!projection) throw std::runtime_error(projection.error().message);
+    const uint32_t mapSize = projection.value().suggestedSize;
+    HostImage occluderMap = host.image(mapSize, mapSize, depthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                                       VK_IMAGE_ASPECT_DEPTH_BIT);
+    auto lightPass = std::make_unique<ObjectPass>(host, VK_FORMAT_UNDEFINED, depthFormat);
+    occluders.image = occluderMap.image;
+    occluders.view = occluderMap.view;
+    occluders.format = depthFormat;
+    occluders.width = occluders.height = mapSize;
+    occluders.worldToClip = projection.value().worldToClip;  // layout, stage, access: after its depth pass
+    // ... and the sunlight on its box: the renderer's irradiance output at the host's depth, which the
+    // host's own lit pass (object_lit.frag) turns into the box's caustics and shadows.
+    HostImage irradiance = host.image(w, h, colourFormat,
+                                      VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                      VK_IMAGE_ASPECT_COLOR_BIT);
+    irradianceTarget.image = irradiance.image;
+    irradianceTarget.view = irradiance.view;
+    irradianceTarget.layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;  // after the host's clear
+    irradianceTarget.lastStage = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+    irradianceTarget.lastAccess = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    std::array<float, 6> litParams{};
+    for (int k = 0; k < 3; ++k) {
+      litParams[size_t(k)] = float(scene.water.absorption[size_t(k)] + scene.water.scattering[size_t(k)]);
+      litParams[size_t(3 + k)] = float(scene.camera.position[size_t(k)]);
+    }
+    auto litPass = std::make_unique<ObjectPass>(host, colourFormat, depthFormat, &litParams);
+    litPass->setIrradiance(irradiance.view);
 
     // One frame as a host renders it; when the renderer reports that its sub-volume buffer overflowed
     // (it grows it for the next record), the host simply renders the next frame.
@@ -525,8 +634,65 @@ int main(int argc, char** argv) {
       vkCmdSetScissor(host.cmd, 0, 1, &scissor);
       if (object.kind != "none") objectPass->draw(host.cmd, objectPush(object, basis, zNear), object.kind == "box" ? 36 : 6);
       vkCmdEndRendering(host.cmd);
+      if (occluding) {  // the same object, depth only, with the renderer's light-space projection
+        imageBarrier(host.cmd, occluderMap.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                     VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE,
+                     VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                     VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+        VkRenderingAttachmentInfo la = da;
+        la.imageView = occluderMap.view;
+        VkRenderingInfo li = ri;
+        li.renderArea = {{0, 0}, {mapSize, mapSize}};
+        li.colorAttachmentCount = 0;
+        li.pDepthAttachment = &la;
+        vkCmdBeginRendering(host.cmd, &li);
+        const VkViewport lv{0, 0, float(mapSize), float(mapSize), 0, 1};
+        const VkRect2D ls{{0, 0}, {mapSize, mapSize}};
+        vkCmdSetViewport(host.cmd, 0, 1, &lv);
+        vkCmdSetScissor(host.cmd, 0, 1, &ls);
+        ObjectPush push = objectPush(object, basis, zNear);
+        std::memcpy(push.viewProj, projection.value().worldToClip.data(), sizeof push.viewProj);
+        lightPass->draw(host.cmd, push, object.kind == "box" ? 36 : 6);
+        vkCmdEndRendering(host.cmd);
+      }
+
+      if (occluding) {  // clear the irradiance output
+        imageBarrier(host.cmd, irradiance.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                     VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+        const VkClearColorValue zero{};
+        const VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+        vkCmdClearColorImage(host.cmd, irradiance.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &range);
+      }
 
       recordShafts(host.cmd, 0);
+
+      if (occluding) {  // the host's own lighting of its box by the refracted sunlight
+        imageBarrier(host.cmd, irradiance.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                     VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+        VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};  // after the renderer's blends into the colour target
+        mb.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        mb.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+        mb.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        mb.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+        VkDependencyInfo md{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+        md.memoryBarrierCount = 1;
+        md.pMemoryBarriers = &mb;
+        vkCmdPipelineBarrier2(host.cmd, &md);
+        VkRenderingAttachmentInfo lc = ca, ld = da;
+        lc.loadOp = ld.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+        VkRenderingInfo lr = ri;
+        lr.pColorAttachments = &lc;
+        lr.pDepthAttachment = &ld;
+        vkCmdBeginRendering(host.cmd, &lr);
+        vkCmdSetViewport(host.cmd, 0, 1, &viewport);
+        vkCmdSetScissor(host.cmd, 0, 1, &scissor);
+        ObjectPush push = objectPush(object, basis, zNear);
+        for (int k = 0; k < 3; ++k) push.axisV[k] = projection.value().direction[size_t(k)];
+        for (int k = 0; k < 3; ++k) push.colour[k] = float(object.albedo / 3.14159265358979323846);
+        litPass->draw(host.cmd, push, 36);
+        vkCmdEndRendering(host.cmd);
+      }
 
       imageBarrier(host.cmd, colour.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                    VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
@@ -569,6 +735,10 @@ int main(int argc, char** argv) {
 
     shafts.reset();  // the device is idle (fence waited)
     objectPass.reset();
+    lightPass.reset();
+    litPass.reset();
+    host.destroy(occluderMap);
+    host.destroy(irradiance);
     vkDestroyBuffer(host.device, readback, nullptr);
     vkFreeMemory(host.device, readbackMemory, nullptr);
     host.destroy(colour);

@@ -8,5 +8,6 @@ layout(push_constant) uniform Push {
   vec4 colour;
 } pc;
 layout(location = 0) in vec3 vNormal;
+layout(location = 1) in vec3 vWorld;  // unused here (object_lit.frag's)
 layout(location = 0) out vec4 outColor;
 void main() { outColor = vec4(pc.colour.rgb * (0.6 + 0.4 * max(vNormal.z, 0.0)), 1.0); }

@@ -11,6 +11,7 @@ layout(push_constant) uniform Push {
 } pc;
 
 layout(location = 0) out vec3 vNormal;
+layout(location = 1) out vec3 vWorld;  // object_lit.frag: the distance to the eye
 
 const int kFaces[6][4] = int[6][4](int[4](1, 5, 7, 3), int[4](4, 0, 2, 6), int[4](2, 3, 7, 6),
                                    int[4](4, 5, 1, 0), int[4](5, 4, 6, 7), int[4](0, 1, 3, 2));
@@ -30,5 +31,6 @@ void main() {
     p = pc.centre.xyz + c.x * pc.axisU.xyz + c.y * pc.axisV.xyz;
     vNormal = normalize(cross(pc.axisU.xyz, pc.axisV.xyz));
   }
+  vWorld = p;
   gl_Position = pc.viewProj * vec4(p, 1.0);
 }

@@ -90,11 +90,11 @@ void copyImageToBuffer(const gpu::HostFunctions& vk, VkCommandBuffer cmd, VkImag
 
 // ---- the viewer ----------------------------------------------------------------------------------
 
-// Whether p lies inside (or within 5 cm of) one of the scene's objects.
+// Whether p lies inside (or within 5 cm of) one of the scene's objects (a mesh: its bounding box).
 bool insideObject(const Scene& s, const Vec3& p) {
   constexpr double kMargin = 0.05;
   for (const SceneObject& o : s.objects) {
-    if (o.shape == SceneObject::Shape::Box) {
+    if (o.shape != SceneObject::Shape::Sphere) {
       bool in = true;
       for (int a = 0; a < 3; ++a) in = in && p[a] >= o.min[a] - kMargin && p[a] <= o.max[a] + kMargin;
       if (in) return true;

@@ -6,6 +6,7 @@
 // (tests always set it); LIGHTSHAFTS_DEVICE=<substring or index> picks a physical device.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -42,6 +43,15 @@ struct HostDepth {
   bool reversed = false;
 };
 
+// An occluder depth map for render(), as a host would have drawn it with the renderer's
+// occluderProjection() (renderer.h: OccluderDepth): width x height depths in [0, 1] (row 0 first),
+// uploaded into a D32_SFLOAT image.
+struct HostOccluders {
+  uint32_t width = 0, height = 0;
+  std::vector<float> values;
+  std::array<float, 16> worldToClip{};
+};
+
 class HeadlessContext {
  public:
   // Throws std::runtime_error with one clear sentence (no Vulkan loader, no device, missing layer...).
@@ -67,8 +77,12 @@ class HeadlessContext {
   };
   // Renders the renderer's current scene into a fresh float target (cleared to 0) and reads it back.
   // Re-renders when the sub-volume buffer overflowed (the renderer grows it). Throws on failure.
-  // With `depth`, the frame is cut at that host depth (renderer.h: FrameInputs::depth).
-  Frame render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth = nullptr);
+  // With `depth`, the frame is cut at that host depth (renderer.h: FrameInputs::depth); with
+  // `occluders`, the host's occluders stop the light (FrameInputs::occluders).
+  // With `irradiance`, the renderer's irradiance output (FrameInputs::irradiance; needs `depth`) is
+  // read back into it.
+  Frame render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth = nullptr,
+               const HostOccluders* occluders = nullptr, ImageRgb* irradiance = nullptr);
   // Reads back the renderer's GPU surface buffer (after render()): 12 floats per vertex of the grid
   // drawn (render.level_of_detail "auto" draws flat water on a coarser grid; "off": the scene's).
   std::vector<float> readSurface(const Renderer& renderer);

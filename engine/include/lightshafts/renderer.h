@@ -29,6 +29,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -84,9 +85,52 @@ struct DepthTarget {
   bool reversed = false;
 };
 
+// Host occluders (docs/embedding.md, "Host occluders"): the host's own geometry casting shadows into
+// the shafts and onto the scene's floor and objects without handing it over. The renderer publishes
+// an orthographic projection along the refracted sun (Renderer::occluderProjection); the host renders
+// its occluders' depth with it (depth test LESS, cleared to 1, only geometry under water matters)
+// into a depth image it owns and passes it here. A point x is in shadow where its light-space depth
+// exceeds the stored one: exact on flat water (every beam is parallel to the projection), on waves
+// the beams' own directions deviate from it (docs/accuracy.md, "Host occluders").
+struct OccluderProjection {
+  std::array<float, 16> worldToClip{};  // column-major: scene coordinates [m] -> Vulkan clip space (x, y in [-1, 1], depth in [0, 1], w = 1)
+  std::array<float, 3> direction{};     // the direction it projects along: the refracted sun of flat water (unit, downward)
+  uint32_t suggestedSize = 0;           // texels per side for about 2 cm per texel over the lit patch (at most 4096)
+};
+
+struct OccluderDepth {
+  VkImage image = VK_NULL_HANDLE;  // a depth format with SAMPLED usage (`format`)
+  VkImageView view = VK_NULL_HANDLE;  // depth aspect only
+  VkFormat format = VK_FORMAT_D32_SFLOAT;
+  VkImageLayout layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;  // as DepthTarget::layout
+  VkPipelineStageFlags2 lastStage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+  VkAccessFlags2 lastAccess = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  uint32_t width = 0, height = 0;
+  std::array<float, 16> worldToClip{};  // the projection it was rendered with (occluderProjection() of this scene)
+};
+
+// The refracted sunlight at the host's geometry, for the host's own lighting (docs/embedding.md,
+// "Irradiance output"): where a view ray ends at the host's depth, the renderer adds there the beams'
+// irradiance E_perp V [W m^-2 per channel] (rgb; a = 0): perpendicular to the beam, attenuated along
+// it from the surface, zero in the shadows of the scene's objects and of the host's occluders, summed
+// over every beam that reaches the point (the caustics). The host multiplies by its surface's
+// max(0, -n.t) (t: OccluderProjection::direction, flat water's beam; the beams on waves deviate by a
+// few degrees), its albedo / pi and the water's e^{-c L} toward the eye. Format DeviceInfo::colorFormat,
+// the colour target's extent; the renderer adds to it (the host clears it). Needs FrameInputs::depth
+// and render.decomposition "volumes".
+struct IrradianceTarget {
+  VkImage image = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+  VkImageLayout layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;  // as FrameTarget::layout
+  VkPipelineStageFlags2 lastStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+  VkAccessFlags2 lastAccess = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+};
+
 struct FrameInputs {
   FrameTarget color;
   const DepthTarget* depth = nullptr;  // optional: shafts stop at the host's opaque geometry
+  const OccluderDepth* occluders = nullptr;  // optional: the host's geometry stops the sunlight
+  const IrradianceTarget* irradiance = nullptr;  // optional: the sunlight at the host's depth, for its lighting
   uint32_t slot = 0;  // frame slot in [0, framesInFlight)
 };
 
@@ -125,6 +169,10 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   Status setScene(const Scene& scene);
+  // The light-space projection for the current scene's host occluders (FrameInputs::occluders); an
+  // error before the first setScene. It depends on the sun, the water's ior, the surface patch, the
+  // floor, the camera's depth and render.max_distance only.
+  Result<OccluderProjection> occluderProjection() const;
   // Benchmark mode: shade the shafts with a constant-colour fragment shader (same geometry, same
   // rasterisation), the lower bound on the shafts pass's cost on a given rasteriser. Off by default.
   Status setTrivialShading(bool trivial);

@@ -88,11 +88,19 @@ struct Floor {
 // possible surface point. View rays end on it; it casts shadows into the shafts, on the floor and on
 // the other objects, and receives the refracted sunlight (caustics) like the floor.
 struct SceneObject {
-  enum class Shape { Box, Sphere };
+  enum class Shape { Box, Sphere, Mesh };
   Shape shape = Shape::Box;
-  Vec3 min{0, 0, 0}, max{1, 1, 1};  // box: axis-aligned corners [m]
+  Vec3 min{0, 0, 0}, max{1, 1, 1};  // box: axis-aligned corners [m]; mesh: its bounding box (validateScene checks it)
   Vec3 center{0, 0, 0};             // sphere [m]
   double radius = 1.0;              // sphere [m] > 0
+  // Mesh: triangles in scene coordinates [m] (scale and translate applied), drawn two-sided; the
+  // scene reader fills them from the Wavefront OBJ file (the path resolved against the scene file's
+  // folder, stored resolved so that a written scene reads back from anywhere). Code may fill
+  // `triangles` itself and leave `meshFile` empty (sceneToJson then refuses the scene).
+  std::string meshFile;
+  double meshScale = 1.0;
+  Vec3 meshTranslate{0, 0, 0};
+  std::vector<std::array<Vec3, 3>> triangles;
   Rgb albedo{0.5, 0.5, 0.5};        // in [0, 1] per channel
 };
 
@@ -161,7 +169,9 @@ Scene defaultScene();
 // needs what differs. Throws SceneError naming the key ("camera.width: ...") on any problem:
 // malformed JSON, wrong types, out-of-range values, NaN/Inf, unknown keys, sizes that would need
 // more memory than the limits in limits() allow.
-Scene parseScene(const std::string& jsonText);
+// Mesh files are read relative to `baseDirectory` (empty: the current directory); loadScene uses the
+// scene file's folder.
+Scene parseScene(const std::string& jsonText, const std::string& baseDirectory = {});
 Scene loadScene(const std::string& path);  // also: missing/unreadable file -> SceneError
 // Validates a Scene built in code (the same checks parseScene applies).
 void validateScene(const Scene& scene);
@@ -187,6 +197,8 @@ struct Limits {
   uint32_t maxWaves = 64;
   uint32_t maxKeyframes = 4096;
   uint32_t maxObjects = 16;  // the GPU's FrameUniforms carry them all
+  uint32_t maxMeshTriangles = 1u << 16;  // all meshes' triangles together (one storage buffer)
+  uint64_t maxMeshFileBytes = 64ull << 20;
 };
 constexpr Limits limits() { return {}; }
 

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -102,20 +103,21 @@ struct HeadlessContext::Impl {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
 
-  // A host depth buffer: uploaded, then handed over in DEPTH_ATTACHMENT_OPTIMAL as after a host's depth pass.
+  // A host depth image (the depth, or the occluder depth): uploaded, then handed over in
+  // DEPTH_ATTACHMENT_OPTIMAL as after a host's depth pass.
   struct DepthUpload {
     gpu::Image image;
     gpu::Buffer staging;
     DepthTarget target;
+    OccluderDepth occluders;
   };
 
-  void recordDepthUpload(const HostDepth& hostDepth, uint32_t width, uint32_t height, DepthUpload& up) {
+  void recordDepthImageUpload(const std::vector<float>& values, uint32_t width, uint32_t height, DepthUpload& up, const char* name) {
     up.image = gpu::Image(dev, width, height, VK_FORMAT_D32_SFLOAT,
                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                          VK_IMAGE_ASPECT_DEPTH_BIT, "host depth");
-    up.staging = gpu::Buffer(dev, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryKind::HostVisible,
-                             "host depth upload");
-    std::memcpy(up.staging.mapped(), hostDepth.values.data(), size_t(width) * height * 4);
+                          VK_IMAGE_ASPECT_DEPTH_BIT, name);
+    up.staging = gpu::Buffer(dev, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryKind::HostVisible, name);
+    std::memcpy(up.staging.mapped(), values.data(), size_t(width) * height * 4);
     const VkImage image = up.image.handle();
     VkImageMemoryBarrier2 b = gpu::imageBarrier(image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                                                 VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
@@ -129,11 +131,26 @@ struct HeadlessContext::Impl {
                           VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
                           VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
     gpu::cmdBarriers(dev, cmd, nullptr, 0, &b, 1);
-    up.target.image = image;  // layout, stage, access: DepthTarget's defaults (DEPTH_ATTACHMENT_OPTIMAL after depth tests)
-    up.target.view = up.image.view();
+    // layout, stage, access: the targets' defaults (DEPTH_ATTACHMENT_OPTIMAL after depth tests)
+    up.target.image = up.occluders.image = image;
+    up.target.view = up.occluders.view = up.image.view();
+  }
+
+  void recordDepthUpload(const HostDepth& hostDepth, uint32_t width, uint32_t height, DepthUpload& up) {
+    recordDepthImageUpload(hostDepth.values, width, height, up, "host depth");
     up.target.zNear = hostDepth.zNear;
     up.target.zFar = hostDepth.zFar;
     up.target.reversed = hostDepth.reversed;
+  }
+
+  void recordOccluderUpload(const HostOccluders& o, DepthUpload& up) {
+    if (o.values.size() != size_t(o.width) * o.height)
+      throw std::runtime_error("HostOccluders::values has " + std::to_string(o.values.size()) + " values for a " + std::to_string(o.width) +
+                               "x" + std::to_string(o.height) + " map");
+    recordDepthImageUpload(o.values, o.width, o.height, up, "host occluder depth");
+    up.occluders.width = o.width;
+    up.occluders.height = o.height;
+    up.occluders.worldToClip = o.worldToClip;
   }
 
   // The target in TRANSFER_SRC, copied into readback, made visible to the host.
@@ -166,7 +183,8 @@ struct HeadlessContext::Impl {
     return image;
   }
 
-  HeadlessContext::Frame renderOnce(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* hostDepth) {
+  HeadlessContext::Frame renderOnce(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* hostDepth,
+                                    const HostOccluders* hostOccluders, ImageRgb* irradianceOut) {
     if (hostDepth && hostDepth->values.size() != size_t(width) * height)
       throw std::runtime_error("HostDepth::values has " + std::to_string(hostDepth->values.size()) + " values for a " +
                                std::to_string(width) + "x" + std::to_string(height) + " frame");
@@ -185,6 +203,28 @@ struct HeadlessContext::Impl {
     fn.vkCmdClearColorImage(cmd, target.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &b.subresourceRange);
     DepthUpload depth;
     if (hostDepth) recordDepthUpload(*hostDepth, width, height, depth);
+    DepthUpload occluders;
+    if (hostOccluders) recordOccluderUpload(*hostOccluders, occluders);
+    // The irradiance output: like the target, cleared, handed over in TRANSFER_DST, read back.
+    std::optional<gpu::Image> irradiance;
+    std::optional<gpu::Buffer> irradianceReadback;
+    IrradianceTarget irradianceTarget;
+    if (irradianceOut) {
+      irradiance.emplace(dev, width, height, colorFormat,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                         VK_IMAGE_ASPECT_COLOR_BIT, "irradiance target");
+      irradianceReadback.emplace(dev, VkDeviceSize(width) * height * texel, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryKind::HostVisible,
+                                 "irradiance readback");
+      VkImageMemoryBarrier2 ib = b;
+      ib.image = irradiance->handle();
+      gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
+      fn.vkCmdClearColorImage(cmd, irradiance->handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &b.subresourceRange);
+      irradianceTarget.image = irradiance->handle();
+      irradianceTarget.view = irradiance->view();
+      irradianceTarget.layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+      irradianceTarget.lastStage = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+      irradianceTarget.lastAccess = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    }
 
     // Hand the target to the renderer as a host would: in TRANSFER_DST after a clear; the renderer
     // leaves it in that layout again.
@@ -198,11 +238,14 @@ struct HeadlessContext::Impl {
     in.color.height = height;
     in.slot = 0;
     if (hostDepth) in.depth = &depth.target;
+    if (hostOccluders) in.occluders = &occluders.occluders;
+    if (irradianceOut) in.irradiance = &irradianceTarget;
     if (Status s = renderer.record(cmd, in); !s) {
       fn.vkEndCommandBuffer(cmd);
       throw std::runtime_error(s.error().message);
     }
     recordReadback(target, readback, width, height);
+    if (irradianceOut) recordReadback(*irradiance, *irradianceReadback, width, height);
     gpu::check(fn.vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
 
     HeadlessContext::Frame frame;
@@ -211,6 +254,7 @@ struct HeadlessContext::Impl {
     if (!st) throw std::runtime_error(st.error().message);
     frame.stats = st.value();
     frame.image = readImage(readback, width, height);
+    if (irradianceOut) *irradianceOut = readImage(*irradianceReadback, width, height);
     return frame;
   }
 };
@@ -261,10 +305,11 @@ std::vector<float> HeadlessContext::readSurface(const Renderer& renderer) {
   return std::vector<float>(p, p + bytes / sizeof(float));
 }
 
-HeadlessContext::Frame HeadlessContext::render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth) {
-  Frame f = impl_->renderOnce(renderer, width, height, depth);
+HeadlessContext::Frame HeadlessContext::render(Renderer& renderer, uint32_t width, uint32_t height, const HostDepth* depth,
+                                               const HostOccluders* occluders, ImageRgb* irradiance) {
+  Frame f = impl_->renderOnce(renderer, width, height, depth, occluders, irradiance);
   for (int attempt = 2; f.stats.overflow && attempt <= 4; ++attempt) {
-    f = impl_->renderOnce(renderer, width, height, depth);
+    f = impl_->renderOnce(renderer, width, height, depth, occluders, irradiance);
     f.attempts = attempt;
   }
   if (f.stats.overflow)

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
+#include "frame/occluder_projection.h"
 #include "lightshafts/surface.h"
 #include "math/vec3.h"
 
@@ -17,7 +19,7 @@ glm::vec3 v3(const Vec3& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 }  // namespace
 
 gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_t height, const DepthTarget* depth,
-                                     uint32_t batchCapacity) {
+                                     const OccluderDepth* occluders, uint32_t batchCapacity) {
   gpu::FrameUniforms u{};
   const Camera& cam = scene.camera;
   const Vec3 f = normalize(cam.lookAt - cam.position);
@@ -71,18 +73,44 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
     u.depthB = float(b);
     u.hostDepth = depth->reversed ? 2u : 1u;
   }
+  if (occluders) {
+    std::memcpy(&u.occluderWorldToClip, occluders->worldToClip.data(), sizeof(u.occluderWorldToClip));  // both column-major
+    u.occluderTexels = {float(occluders->width), float(occluders->height)};
+    u.occluderTilesX = (occluders->width + gpu::kOccluderTile - 1) / gpu::kOccluderTile;
+    OccluderProjection p;
+    p.worldToClip = occluders->worldToClip;
+    u.occluderBias = occluderBias(p, occluders->width, occluders->height);
+  }
   if (scene.floor) {
     u.floorAlbedo = v3(scene.floor->albedo);
     u.floorDepth = float(scene.floor->depth);
   }
   static_assert(limits().maxObjects == gpu::kMaxObjects);
   u.objectCount = uint32_t(std::min<size_t>(scene.objects.size(), gpu::kMaxObjects));
+  uint32_t firstTriangle = 0;
   for (uint32_t i = 0; i < u.objectCount; ++i) {
     const SceneObject& o = scene.objects[i];
-    const bool box = o.shape == SceneObject::Shape::Box;
-    u.objectShape[i] = glm::vec4(v3(box ? o.min : o.center), box ? gpu::kObjectBox : gpu::kObjectSphere);
-    u.objectSize[i] = box ? glm::vec4(v3(o.max), 0.0f) : glm::vec4(float(o.radius), 0.0f, 0.0f, 0.0f);
     u.objectAlbedo[i] = glm::vec4(v3(o.albedo), 0.0f);
+    if (o.shape == SceneObject::Shape::Box) {
+      u.objectShape[i] = glm::vec4(v3(o.min), gpu::kObjectBox);
+      u.objectSize[i] = glm::vec4(v3(o.max), 0.0f);
+    } else if (o.shape == SceneObject::Shape::Sphere) {
+      u.objectShape[i] = glm::vec4(v3(o.center), gpu::kObjectSphere);
+      u.objectSize[i] = glm::vec4(float(o.radius), 0.0f, 0.0f, 0.0f);
+    } else {
+      // The bounding box of the float vertices, widened by a few ulps so that no hit is culled.
+      glm::vec3 lo(3.0e38f), hi(-3.0e38f);
+      for (const auto& tri : o.triangles)
+        for (const Vec3& p : tri) {
+          lo = glm::min(lo, v3(p));
+          hi = glm::max(hi, v3(p));
+        }
+      const glm::vec3 pad = 1e-5f * (glm::vec3(1.0f) + glm::abs(lo) + glm::abs(hi));
+      u.objectShape[i] = glm::vec4(lo - pad, gpu::kObjectMesh);
+      u.objectSize[i] = glm::vec4(hi + pad, float(firstTriangle));
+      u.objectAlbedo[i].w = float(o.triangles.size());
+      firstTriangle += uint32_t(o.triangles.size());
+    }
   }
   for (uint32_t i = 0; i < u.waveCount; ++i) {
     const Wave& w = sf.waves[i];
@@ -92,6 +120,15 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
     u.waves[i] = {float(w.amplitude), float(k), float(w.directionDeg * kPi / 180.0), float(std::remainder(phase, 2.0 * kPi))};
   }
   return u;
+}
+
+std::vector<glm::vec4> meshTriangleData(const Scene& scene) {
+  std::vector<glm::vec4> data;
+  for (const SceneObject& o : scene.objects)
+    for (const auto& tri : o.triangles)
+      for (const Vec3& p : tri) data.emplace_back(v3(p), 0.0f);
+  if (data.empty()) data.resize(3, glm::vec4(0.0f));
+  return data;
 }
 
 }  // namespace lightshafts::frame

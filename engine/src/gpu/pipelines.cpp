@@ -94,16 +94,19 @@ OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache
     att.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
     att.alphaBlendOp = VK_BLEND_OP_ADD;
   }
+  const VkPipelineColorBlendAttachmentState atts[2] = {att, att};
+  const VkFormat formats[2] = {desc.colorFormat, desc.colorFormat};
+  if (desc.colorAttachments < 1 || desc.colorAttachments > 2) throw VulkanError("createGraphicsPipeline: 1 or 2 colour attachments", VK_ERROR_INITIALIZATION_FAILED);
   VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-  cb.attachmentCount = 1;
-  cb.pAttachments = &att;
+  cb.attachmentCount = desc.colorAttachments;
+  cb.pAttachments = atts;
   const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
   VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
   dy.dynamicStateCount = 2;
   dy.pDynamicStates = dyn;
   VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-  ri.colorAttachmentCount = 1;
-  ri.pColorAttachmentFormats = &desc.colorFormat;
+  ri.colorAttachmentCount = desc.colorAttachments;
+  ri.pColorAttachmentFormats = formats;
 
   VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
   ci.pNext = &ri;

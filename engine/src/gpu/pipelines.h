@@ -24,6 +24,7 @@ struct GraphicsPipelineDesc {
   std::span<const uint32_t> fragmentSpirv;
   std::vector<SpecConstant> spec;  // both stages (an id a stage does not declare is ignored)
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+  uint32_t colorAttachments = 1;  // all of colorFormat, all blended alike (2: the shafts with the host's irradiance output)
   bool additive = true;  // ONE + ONE on colour, alpha untouched
   // Optional vertex input (empty: vertex pulling from storage buffers).
   std::vector<VkVertexInputBindingDescription> vertexBindings;

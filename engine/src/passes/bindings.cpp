@@ -62,6 +62,8 @@ VkBuffer bufferAt(const FrameResources& res, uint32_t binding) {
     case gpu::kBindingLodVolumes: return res.lodVolumes;
     case gpu::kBindingLodBlocks: return res.lodBlocks;
     case gpu::kBindingLodScale: return res.lodScale;
+    case gpu::kBindingObjectTriangles: return res.objectTriangles;
+    case gpu::kBindingOccluderTiles: return res.occluderTiles;
     default: return VK_NULL_HANDLE;
   }
 }
@@ -70,7 +72,7 @@ VkBuffer bufferAt(const FrameResources& res, uint32_t binding) {
 void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
   if (uses_.empty()) return;
   Slot& slot = slots_[slotIndex];
-  // Buffers are replaced only by the renderer, which changes `version`; the image binding is
+  // Buffers are replaced only by the renderer, which changes `version`; the image bindings are
   // written every frame: a host may destroy its depth view and get the same handle value back for
   // a new image (the headless context does, every frame), and a descriptor of the freed one must
   // not survive.
@@ -87,7 +89,7 @@ void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
     w.descriptorCount = 1;
     w.descriptorType = u.type;
     if (image) {
-      w.pImageInfo = &res.depth;
+      w.pImageInfo = u.binding == gpu::kBindingOccluders ? &res.occluders : &res.depth;
     } else {
       infos.push_back({bufferAt(res, u.binding), 0, VK_WHOLE_SIZE});
       w.pBufferInfo = &infos.back();

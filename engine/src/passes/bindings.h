@@ -30,8 +30,11 @@ struct FrameResources {
   VkBuffer lodVolumes = VK_NULL_HANDLE;  // kBindingLodVolumes (per slot)
   VkBuffer lodBlocks = VK_NULL_HANDLE;   // kBindingLodBlocks (per slot)
   VkBuffer lodScale = VK_NULL_HANDLE;    // kBindingLodScale
+  VkBuffer objectTriangles = VK_NULL_HANDLE;  // kBindingObjectTriangles
+  VkBuffer occluderTiles = VK_NULL_HANDLE;    // kBindingOccluderTiles (per slot)
   uint64_t version = 0;
   VkDescriptorImageInfo depth{};       // kBindingDepth: the host's depth or the placeholder
+  VkDescriptorImageInfo occluders{};   // kBindingOccluders: the host's occluder depth or the placeholder
 };
 
 class PassBindings {
@@ -43,7 +46,7 @@ class PassBindings {
   VkPipelineLayout layout() const { return pipelineLayout_.get(); }
   VkDescriptorSet set(uint32_t slot) const { return slots_[slot].set; }
   // Points the slot's set at `res`: the buffers when `res.version` changed since the slot's last
-  // update, the depth image always (the slot must not be in flight).
+  // update, the depth images always (the slot must not be in flight).
   void update(uint32_t slot, const FrameResources& res);
   void bind(VkCommandBuffer cmd, VkPipelineBindPoint point, uint32_t slot) const;
 

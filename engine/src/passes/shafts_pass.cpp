@@ -3,6 +3,7 @@
 #include <lightshafts_spv/shafts_frag.h>
 #include <lightshafts_spv/shafts_vert.h>
 #include <lightshafts_spv/volumes_frag.h>
+#include <lightshafts_spv/volumes_frag_irradiance.h>
 #include <lightshafts_spv/volumes_vert.h>
 
 #include <cstddef>
@@ -22,6 +23,9 @@ constexpr BindingUse kBindings[] = {
     {gpu::kBindingDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
     {gpu::kBindingLodVolumes, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
     {gpu::kBindingLodScale, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingObjectTriangles, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingOccluders, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingOccluderTiles, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
 };
 }  // namespace
 
@@ -31,7 +35,12 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
   const bool volumes = variant.decomposition == 0;
   if (volumes) {
     d.vertexSpirv = kVolumesVertSpv;
-    d.fragmentSpirv = kVolumesFragSpv;
+    if (variant.irradiance) {
+      d.fragmentSpirv = kVolumesFragIrradianceSpv;
+      d.colorAttachments = 2;
+    } else {
+      d.fragmentSpirv = kVolumesFragSpv;
+    }
   } else {
     d.vertexSpirv = kShaftsVertSpv;
     d.fragmentSpirv = kShaftsFragSpv;
@@ -41,7 +50,8 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
             {gpu::kSpecTrivial, variant.shading},
             {gpu::kSpecHasDepth, variant.depth ? 1u : 0u},
             {gpu::kSpecHasObjects, variant.objects ? 1u : 0u},
-            {gpu::kSpecHasReceivers, variant.receivers ? 1u : 0u}};
+            {gpu::kSpecHasReceivers, variant.receivers ? 1u : 0u},
+            {gpu::kSpecHasOccluders, variant.occluders ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }

@@ -17,6 +17,8 @@ struct ShaftsVariant {
   bool depth = false;       // host depth bound: segments are cut at the scene depth
   bool objects = false;     // scene.objects present (volumes.frag: shadows and ray ends)
   bool receivers = false;   // a floor or objects present (volumes.frag: view rays may end on them)
+  bool occluders = false;   // a host occluder depth bound (volumes.frag: the host's shadows)
+  bool irradiance = false;  // the host's irradiance output (a second colour attachment; volumes only)
   bool operator==(const ShaftsVariant&) const = default;
 };
 

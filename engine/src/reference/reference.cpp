@@ -55,6 +55,7 @@
 #include <vector>
 
 #include "bvh.h"
+#include "math/triangle.h"
 #include "lightshafts/reference.h"
 #include "reference_model.h"
 
@@ -206,8 +207,36 @@ struct RayEnd {
   bool underWater = true;
 };
 
+// The nearest t > tMin where o + t d meets mesh `obj` (two-sided: the normal faces the ray).
+bool hitMesh(const SceneObject& obj, const Vec3& o, const Vec3& d, double tMin, double& t, Vec3& n) {
+  double lo = 0.0, hi = 1e300;
+  for (int k = 0; k < 3; ++k) {  // its bounding box first
+    if (d[k] == 0.0) {
+      if (o[k] < obj.min[k] || o[k] > obj.max[k]) return false;
+      continue;
+    }
+    const double t0 = (obj.min[k] - o[k]) / d[k], t1 = (obj.max[k] - o[k]) / d[k];
+    lo = std::max(lo, std::min(t0, t1));
+    hi = std::min(hi, std::max(t0, t1));
+  }
+  if (!(lo <= hi) || !(hi > tMin)) return false;
+  const std::array<Vec3, 3>* nearest = nullptr;
+  t = 1e300;
+  for (const auto& tri : obj.triangles) {
+    double tt;
+    if (math::hitTriangle(tri, o, d, tMin, tt) && tt < t) {
+      t = tt;
+      nearest = &tri;
+    }
+  }
+  if (!nearest) return false;
+  n = math::facingNormal(*nearest, d);
+  return true;
+}
+
 // The nearest t > 0 where o + t d (d unit) meets object `obj`, and the outward normal there.
 bool hitObject(const SceneObject& obj, const Vec3& o, const Vec3& d, double& t, Vec3& n) {
+  if (obj.shape == SceneObject::Shape::Mesh) return hitMesh(obj, o, d, 0.0, t, n);
   if (obj.shape == SceneObject::Shape::Sphere) {
     const Vec3 p = o - obj.center;
     const double b = dot(p, d), c = dot(p, p) - obj.radius * obj.radius, disc = b * b - c;
@@ -238,13 +267,20 @@ bool hitObject(const SceneObject& obj, const Vec3& o, const Vec3& d, double& t, 
   return true;
 }
 
-// Whether the light arriving at x along tHat passed through an object (other than `skip`).
+// Whether the light arriving at x along tHat passed through an object (other than `skip`; a mesh
+// receiver may shadow itself beyond a small offset from x).
 bool shadowedAt(const Scene& sc, const Vec3& x, const Vec3& tHat, int skip) {
   const Vec3 back = -1.0 * tHat;
   for (size_t i = 0; i < sc.objects.size(); ++i) {
+    const SceneObject& o = sc.objects[i];
     double t;
     Vec3 n;
-    if (int(i) != skip && hitObject(sc.objects[i], x, back, t, n)) return true;
+    if (o.shape == SceneObject::Shape::Mesh) {
+      const double tMin = int(i) == skip ? 1e-7 * (1.0 + math::length(o.max - o.min)) : 0.0;
+      if (hitMesh(o, x, back, tMin, t, n)) return true;
+      continue;
+    }
+    if (int(i) != skip && hitObject(o, x, back, t, n)) return true;
   }
   return false;
 }

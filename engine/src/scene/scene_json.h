@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -71,6 +72,16 @@ void checkImageSize(double w, double h, const std::string& wShown, const std::st
 void checkResolution(double n, const std::string& shown);
 void checkWaveCount(size_t n);
 void checkCountRange(const std::string& path, uint64_t v, uint64_t lo, uint64_t hi);
+
+// ---- meshes (mesh_reader.cpp) ----------------------------------------------------------------------
+
+// `file` against `baseDirectory` (empty: the current directory), absolute and normalised.
+std::string resolveMeshPath(const std::string& file, const std::string& baseDirectory);
+// The OBJ file's faces as triangles, each vertex x scale + translate; SceneError naming `path` (the
+// object's "mesh" key) for an unreadable file, a parse error, a bad index, a non-finite vertex, no
+// faces or more than limits().maxMeshTriangles.
+std::vector<std::array<Vec3, 3>> readObjMesh(const std::string& file, double scale, const Vec3& translate,
+                                              const std::string& path);
 
 // ---- enumerations ---------------------------------------------------------------------------------
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <initializer_list>
 #include <limits>
 #include <new>
@@ -435,14 +436,36 @@ void parseFloor(const Json& j, Floor& f) {
   if (const Json* v = member(j, "albedo")) f.albedo = readRgb(*v, child(path, "albedo"));
 }
 
-SceneObject parseObject(const Json& j, const std::string& path) {
+void parseMesh(const Json& j, const std::string& path, const std::string& baseDirectory, SceneObject& o) {
+  expectObject(j, path);
+  checkKeys(j, path, {"file", "scale", "translate"});
+  o.shape = SceneObject::Shape::Mesh;
+  const Json* file = member(j, "file");
+  if (!file) fail(path, "needs \"file\" (a Wavefront OBJ file, relative to the scene file's folder)");
+  const std::string& name = readString(*file, child(path, "file"));
+  if (name.empty()) fail(child(path, "file"), "must name a Wavefront OBJ file");
+  if (const Json* v = member(j, "scale")) o.meshScale = readNumber(*v, child(path, "scale"));
+  if (const Json* v = member(j, "translate")) o.meshTranslate = readVector<3>(*v, child(path, "translate"));
+  if (!(std::isfinite(o.meshScale) && o.meshScale > 0.0)) fail(child(path, "scale"), "must be > 0, got " + fmt(o.meshScale));
+  o.meshFile = resolveMeshPath(name, baseDirectory);
+  o.triangles = readObjMesh(o.meshFile, o.meshScale, o.meshTranslate, path);
+  o.min = o.max = o.triangles[0][0];
+  for (const auto& t : o.triangles)
+    for (const Vec3& p : t)
+      for (int a = 0; a < 3; ++a) {
+        o.min[a] = std::min(o.min[a], p[a]);
+        o.max[a] = std::max(o.max[a], p[a]);
+      }
+}
+
+SceneObject parseObject(const Json& j, const std::string& path, const std::string& baseDirectory) {
   expectObject(j, path);
   checkKeys(j, path, {"box", "sphere", "mesh", "albedo"});
   SceneObject o;
   const Json* box = member(j, "box");
   const Json* sphere = member(j, "sphere");
-  if (member(j, "mesh")) fail(child(path, "mesh"), "meshes are not supported yet; use \"box\" or \"sphere\"");
-  if (!box == !sphere) fail(path, "expected exactly one of \"box\" or \"sphere\"");
+  const Json* mesh = member(j, "mesh");
+  if (int(!!box) + int(!!sphere) + int(!!mesh) != 1) fail(path, "expected exactly one of \"box\", \"sphere\" or \"mesh\"");
   if (box) {
     const std::string bp = child(path, "box");
     expectObject(*box, bp);
@@ -453,7 +476,7 @@ SceneObject parseObject(const Json& j, const std::string& path) {
     if (!mn || !mx) fail(bp, "needs \"min\" and \"max\"");
     o.min = readVector<3>(*mn, child(bp, "min"));
     o.max = readVector<3>(*mx, child(bp, "max"));
-  } else {
+  } else if (sphere) {
     const std::string sp = child(path, "sphere");
     expectObject(*sphere, sp);
     checkKeys(*sphere, sp, {"center", "radius"});
@@ -463,17 +486,25 @@ SceneObject parseObject(const Json& j, const std::string& path) {
     if (!c || !r) fail(sp, "needs \"center\" and \"radius\"");
     o.center = readVector<3>(*c, child(sp, "center"));
     o.radius = readNumber(*r, child(sp, "radius"));
+  } else {
+    parseMesh(*mesh, child(path, "mesh"), baseDirectory, o);
   }
   if (const Json* v = member(j, "albedo")) o.albedo = readRgb(*v, child(path, "albedo"));
   return o;
 }
 
-void parseObjects(const Json& j, std::vector<SceneObject>& objects) {
+void parseObjects(const Json& j, const std::string& baseDirectory, std::vector<SceneObject>& objects) {
   if (!j.is_array()) fail("objects", "expected an array of objects, got " + describe(j));
   if (j.size() > limits().maxObjects)
     fail("objects", "at most " + std::to_string(limits().maxObjects) + " objects, got " + std::to_string(j.size()));
   objects.clear();
-  for (size_t i = 0; i < j.size(); ++i) objects.push_back(parseObject(j[i], child("objects", i)));
+  size_t triangles = 0;
+  for (size_t i = 0; i < j.size(); ++i) {
+    objects.push_back(parseObject(j[i], child("objects", i), baseDirectory));
+    triangles += objects.back().triangles.size();
+    if (triangles > limits().maxMeshTriangles)
+      fail(child("objects", i), "the meshes have more than " + std::to_string(limits().maxMeshTriangles) + " triangles together");
+  }
 }
 
 void parseRender(const Json& j, Render& r) {
@@ -555,7 +586,7 @@ Scene defaultScene() {
   return s;
 }
 
-Scene parseScene(const std::string& jsonText) {
+Scene parseScene(const std::string& jsonText, const std::string& baseDirectory) {
   using namespace scene_json;
   try {
     const Json doc = parseDocument(jsonText);
@@ -568,7 +599,7 @@ Scene parseScene(const std::string& jsonText) {
     if (const Json* v = member(doc, "surface")) parseSurface(*v, scene.surface);
     if (const Json* v = member(doc, "sky")) parseSky(*v, scene.sky);
     if (const Json* v = member(doc, "floor")) parseFloor(*v, scene.floor.emplace());
-    if (const Json* v = member(doc, "objects")) parseObjects(*v, scene.objects);
+    if (const Json* v = member(doc, "objects")) parseObjects(*v, baseDirectory, scene.objects);
     if (const Json* v = member(doc, "render")) parseRender(*v, scene.render);
     validateScene(scene);
     return scene;
@@ -601,7 +632,7 @@ Scene loadScene(const std::string& path) {
   const int err = errno;
   std::fclose(f);
   if (failed) fail("", "cannot read file \"" + path + "\": " + std::strerror(err));
-  return parseScene(text);
+  return parseScene(text, std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace lightshafts

@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "math/triangle.h"
 #include "scene_json.h"
 
 namespace lightshafts {
@@ -309,49 +310,79 @@ void validateFloor(const Floor& f, const Scene& s) {
                               " m) is below the floor at z = " + fmt(-f.depth) + " m");
 }
 
+// Whether p lies inside object o (a mesh: an odd number of crossings along a fixed direction).
+bool insideObject(const SceneObject& o, const Vec3& p) {
+  if (o.shape == SceneObject::Shape::Box)
+    return p[0] >= o.min[0] && p[0] <= o.max[0] && p[1] >= o.min[1] && p[1] <= o.max[1] && p[2] >= o.min[2] && p[2] <= o.max[2];
+  if (o.shape == SceneObject::Shape::Sphere) {
+    const double dx = p[0] - o.center[0], dy = p[1] - o.center[1], dz = p[2] - o.center[2];
+    return dx * dx + dy * dy + dz * dz <= o.radius * o.radius;
+  }
+  const Vec3 dir{0.5773502691896258, 0.5773502691896257, 0.5773502691896259};  // off every axis and edge
+  int crossings = 0;
+  for (const auto& tri : o.triangles) {
+    double t;
+    if (math::hitTriangle(tri, p, dir, 0.0, t)) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+// The object's shape checked (finite, in range); returns its highest point.
+double checkObjectShape(const SceneObject& o, const std::string& path) {
+  if (o.shape == SceneObject::Shape::Box) {
+    for (int a = 0; a < 3; ++a) {
+      checkFinite(child(child(path, "box"), "min"), o.min[a]);
+      checkFinite(child(child(path, "box"), "max"), o.max[a]);
+      if (!(std::abs(o.min[a]) <= kMaxCoordinate && std::abs(o.max[a]) <= kMaxCoordinate))
+        fail(child(path, "box"), "coordinates must be within 1e5 m");
+      if (!(o.min[a] < o.max[a])) fail(child(path, "box"), "min must be below max on every axis, got " + fmt(o.min) + " and " + fmt(o.max));
+    }
+    return o.max[2];
+  }
+  if (o.shape == SceneObject::Shape::Sphere) {
+    for (int a = 0; a < 3; ++a) {
+      checkFinite(child(child(path, "sphere"), "center"), o.center[a]);
+      if (!(std::abs(o.center[a]) <= kMaxCoordinate)) fail(child(child(path, "sphere"), "center"), "coordinates must be within 1e5 m");
+    }
+    checkInterval(child(child(path, "sphere"), "radius"), o.radius, 0.0, false, kMaxDistance, true, "m");
+    return o.center[2] + o.radius;
+  }
+  if (o.shape != SceneObject::Shape::Mesh) fail(path, "invalid shape " + std::to_string(int(o.shape)));
+  const std::string mp = child(path, "mesh");
+  if (o.triangles.empty()) fail(mp, "has no triangles");
+  if (o.triangles.size() > limits().maxMeshTriangles)
+    fail(mp, "more than " + std::to_string(limits().maxMeshTriangles) + " triangles");
+  double top = -1e300;
+  for (const auto& tri : o.triangles)
+    for (const Vec3& p : tri)
+      for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite(p[a])) fail(mp, "a vertex is not finite (" + fmt(p[a]) + ")");
+        if (!(std::abs(p[a]) <= kMaxCoordinate)) fail(mp, "vertices must be within 1e5 m, got " + fmt(p[a]));
+        if (a == 2) top = std::max(top, p[a]);
+      }
+  return top;
+}
+
 // Opaque solids wholly below the lowest possible surface point, the camera outside every one.
 void validateObjects(const Scene& s) {
   if (s.objects.size() > limits().maxObjects)
     fail("objects", "at most " + std::to_string(limits().maxObjects) + " objects, got " + std::to_string(s.objects.size()));
   double crest = 0.0;
   for (const Wave& w : s.surface.waves) crest += w.amplitude;
-  const Vec3& e = s.camera.position;
+  size_t triangles = 0;
   for (size_t i = 0; i < s.objects.size(); ++i) {
     const SceneObject& o = s.objects[i];
     const std::string path = child("objects", i);
-    double top = 0.0;
-    bool inside = false;
-    if (o.shape == SceneObject::Shape::Box) {
-      for (int a = 0; a < 3; ++a) {
-        checkFinite(child(child(path, "box"), "min"), o.min[a]);
-        checkFinite(child(child(path, "box"), "max"), o.max[a]);
-        if (!(std::abs(o.min[a]) <= kMaxCoordinate && std::abs(o.max[a]) <= kMaxCoordinate))
-          fail(child(path, "box"), "coordinates must be within 1e5 m");
-        if (!(o.min[a] < o.max[a])) fail(child(path, "box"), "min must be below max on every axis, got " + fmt(o.min) + " and " + fmt(o.max));
-      }
-      top = o.max[2];
-      inside = e[0] >= o.min[0] && e[0] <= o.max[0] && e[1] >= o.min[1] && e[1] <= o.max[1] && e[2] >= o.min[2] && e[2] <= o.max[2];
-    } else {
-      for (int a = 0; a < 3; ++a) {
-        checkFinite(child(child(path, "sphere"), "center"), o.center[a]);
-        if (!(std::abs(o.center[a]) <= kMaxCoordinate)) fail(child(child(path, "sphere"), "center"), "coordinates must be within 1e5 m");
-      }
-      checkInterval(child(child(path, "sphere"), "radius"), o.radius, 0.0, false, kMaxDistance, true, "m");
-      top = o.center[2] + o.radius;
-      const double dx = e[0] - o.center[0], dy = e[1] - o.center[1], dz = e[2] - o.center[2];
-      inside = dx * dx + dy * dy + dz * dz <= o.radius * o.radius;
-    }
+    const double top = checkObjectShape(o, path);
+    triangles += o.triangles.size();
+    if (triangles > limits().maxMeshTriangles)
+      fail(path, "the meshes have more than " + std::to_string(limits().maxMeshTriangles) + " triangles together");
     if (!(top < -crest))
       fail(path, "must lie wholly below the lowest possible surface point z = " + fmt(-crest) + " m (its top is at z = " + fmt(top) + " m)");
-    if (inside) fail(path, "the camera (" + fmt(e) + ") is inside it");
+    if (insideObject(o, s.camera.position)) fail(path, "the camera (" + fmt(s.camera.position) + ") is inside it");
     for (size_t k = 0; k < s.camera.keyframes.size(); ++k) {
       const Vec3& p = s.camera.keyframes[k].position;
-      const bool in = o.shape == SceneObject::Shape::Box
-                          ? p[0] >= o.min[0] && p[0] <= o.max[0] && p[1] >= o.min[1] && p[1] <= o.max[1] && p[2] >= o.min[2] && p[2] <= o.max[2]
-                          : (p[0] - o.center[0]) * (p[0] - o.center[0]) + (p[1] - o.center[1]) * (p[1] - o.center[1]) +
-                                    (p[2] - o.center[2]) * (p[2] - o.center[2]) <=
-                                o.radius * o.radius;
-      if (in) fail(path, "camera.keyframes[" + std::to_string(k) + "] (" + fmt(p) + ") is inside it");
+      if (insideObject(o, p)) fail(path, "camera.keyframes[" + std::to_string(k) + "] (" + fmt(p) + ") is inside it");
     }
     for (const double a : o.albedo)
       if (!(a >= 0.0 && a <= 1.0)) fail(child(path, "albedo"), "must be in [0, 1] in every channel, got " + fmt(o.albedo));

@@ -164,10 +164,19 @@ std::string sceneToJson(const Scene& s) {
         shape["min"] = numbers(o.min);
         shape["max"] = numbers(o.max);
         obj["box"] = shape;
-      } else {
+      } else if (o.shape == SceneObject::Shape::Sphere) {
         shape["center"] = numbers(o.center);
         shape["radius"] = o.radius;
         obj["sphere"] = shape;
+      } else {
+        // The resolved path: the written scene reads back from any folder.
+        if (o.meshFile.empty())
+          scene_json::fail(scene_json::child("objects", size_t(&o - s.objects.data())) + ".mesh",
+                           "a mesh built in code has no file to write; give it meshFile");
+        shape["file"] = o.meshFile;
+        shape["scale"] = o.meshScale;
+        shape["translate"] = numbers(o.meshTranslate);
+        obj["mesh"] = shape;
       }
       obj["albedo"] = numbers(o.albedo);
       objects.push_back(obj);
