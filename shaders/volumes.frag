@@ -424,6 +424,70 @@ void segmentStart(out float lIn, out vec3 cIn) {
   }
 }
 
+// ---- receivers in folded pieces -----------------------------------------------------------------
+// In a folded piece (kFlagFolded) a receiver's point y can have two or three preimages, each on its
+// own beam, and the caustic at y is their sum. The cross-section at s contains y where
+// f(s) = det[P0(s) - y, P1(s) - y, P2(s) - y] = 0, P_k(s) = A_k + s T_k: a cubic in s. Its roots in
+// the piece's s-range are found exactly (the stationary points split the range into monotonic
+// parts, each bisected where f changes sign); those whose barycentrics lie in the triangle are the
+// preimages.
+float preimageCubic(vec3 a[3], float s) {
+  vec3 p0 = a[0] + s * gT[0], p1 = a[1] + s * gT[1], p2 = a[2] + s * gT[2];
+  return dot(p0, cross(p1, p2));
+}
+
+// The receiver's light from every preimage of y (relative to the eye, at ray parameter lambda).
+vec3 foldedReceiverLight(float lambda, vec3 n, vec3 albedo, uint id) {
+  vec3 y = lambda * gDir;
+  vec3 a[3] = vec3[3](gA[0] - y, gA[1] - y, gA[2] - y);
+  // f(s) = c0 + c1 s + c2 s^2 + c3 s^3; its derivative's roots bound the monotonic parts.
+  float c1 = dot(gT[0], cross(a[1], a[2])) + dot(a[0], cross(gT[1], a[2])) + dot(a[0], cross(a[1], gT[2]));
+  float c2 = dot(a[0], cross(gT[1], gT[2])) + dot(gT[0], cross(a[1], gT[2])) + dot(gT[0], cross(gT[1], a[2]));
+  float c3 = dot(gT[0], cross(gT[1], gT[2]));
+  float cuts[4] = float[4](gSLo, gSHi, gSHi, gSHi);
+  int ncut = 1;
+  float qa = 3.0 * c3, qb = 2.0 * c2, qc = c1;
+  if (abs(qa) > 1e-30) {
+    float disc = qb * qb - 4.0 * qa * qc;
+    if (disc > 0.0) {
+      float r = sqrt(disc), q = -0.5 * (qb + (qb >= 0.0 ? r : -r));
+      float s1 = q / qa, s2 = q != 0.0 ? qc / q : s1;
+      float lo = min(s1, s2), hi = max(s1, s2);
+      if (lo > gSLo && lo < gSHi) cuts[ncut++] = lo;
+      if (hi > gSLo && hi < gSHi && hi > lo) cuts[ncut++] = hi;
+    }
+  } else if (abs(qb) > 1e-30) {
+    float s1 = -qc / qb;
+    if (s1 > gSLo && s1 < gSHi) cuts[ncut++] = s1;
+  }
+  cuts[ncut] = gSHi;
+  vec3 light = vec3(0.0);
+  for (int k = 0; k < ncut; ++k) {
+    float lo = cuts[k], hi = cuts[k + 1];
+    float flo = preimageCubic(a, lo), fhi = preimageCubic(a, hi);
+    if (!(flo * fhi <= 0.0) || !(hi > lo)) continue;
+    for (int it = 0; it < 40; ++it) {
+      float mid = 0.5 * (lo + hi), fm = preimageCubic(a, mid);
+      if ((fm <= 0.0) == (flo <= 0.0)) {
+        lo = mid;
+        flo = fm;
+      } else {
+        hi = mid;
+      }
+    }
+    float s = 0.5 * (lo + hi);
+    vec3 p0 = gA[0] + s * gT[0], e1 = gA[1] + s * gT[1] - p0, e2 = gA[2] + s * gT[2] - p0, d = y - p0;
+    vec3 nn = cross(e1, e2);
+    float nn2 = dot(nn, nn);
+    if (!(nn2 > 0.0)) continue;
+    float w1 = dot(cross(d, e2), nn) / nn2, w2 = dot(cross(e1, d), nn) / nn2;
+    const float tol = 1e-4;
+    if (w1 < -tol || w2 < -tol || w1 + w2 > 1.0 + tol) continue;
+    light += receiverRadianceAt(vec3(w1, w2, s), lambda, n, albedo, id);
+  }
+  return light;
+}
+
 void main() {
   if (kShading == kShadingTrivial) {
     outColor = vec4(1e-6, 1e-6, 1e-6, 0.0);
@@ -469,7 +533,7 @@ void main() {
       }
       bool floorEnd = lfloor <= lobject;
       receiverLight = receiverRadianceAt(C, lOut, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
-                                     floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object);
+                                         floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object);
     }
 #ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
     LIGHTSHAFTS_RARELY(onHost) {  // the host's surface: the beam's irradiance there, for its own lighting
@@ -484,7 +548,7 @@ void main() {
   }
   radiance += receiverLight;
   // A folded piece: the in-scattered light of every preimage, integrated over s (foldedLight),
-  // instead of the one segment's. (Its receiver keeps the one preimage Newton converged to.)
+  // instead of the one segment's, and its receiver's light from every preimage of the ray's end.
   LIGHTSHAFTS_RARELY((pFlags.x & kFlagFolded) != 0u) {
     setUpFold();
     // The eye bounds the range where the segment starts at it (lIn = 0; else cIn is a hit's).
@@ -493,6 +557,15 @@ void main() {
     sa += inset;
     sb -= inset;
     bool anyInside;
+    // Its receiver: every preimage of the ray's end, wherever the hits put the segment (they do not
+    // bound a folded piece).
+    if (kHasReceivers) {
+      bool floorEnd = lfloor <= lobject;
+      receiverLight = lend == lreceiver && lreceiver < 1.0e38
+                          ? foldedReceiverLight(lreceiver, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
+                                                floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object)
+                          : vec3(0.0);
+    }
     radiance = foldedLight(sa, sb, lend, anyInside) + receiverLight;
     crossed = anyInside || any(greaterThan(receiverLight, vec3(0.0)));
   }

@@ -3,9 +3,13 @@
 // independent closed form (tests/support/closed_form.cpp); on waves against the CPU reference.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "closed_form.h"
 #include "gpu_fixture.h"
 #include "image_stats.h"
+#include "lightshafts/reference.h"
+#include "tool_run.h"
 
 namespace lightshafts::testing {
 namespace {
@@ -89,6 +93,40 @@ TEST_F(GpuTest, FloorCausticsMatchTheReference) {
   s.camera.lookAt = {4, 0, -8};
   s.floor = Floor{6.0, {0.6, 0.55, 0.45}};
   const ErrorStats st = renderedAgainstReference(s, "floor caustics");
+  EXPECT_LE(st.relRmse, 0.01) << st.describe();
+  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
+}
+
+// A caustic focus on the floor that a folded piece carries (docs/scenes/floor.json at 256², its
+// 320 x 240 frame's pixel (101, 205): beams meet there through the fold of a piece the hits do not
+// bound). The same eye and field of view (so the same level of detail and pieces) at 41 x 31, the
+// centre pixel's ray through that pixel's, keeps the reference cheap. Measured: see below;
+// counting the one preimage Newton converges to, in the piece the hits bound, gave 94 against
+// 1081 (green) at the full frame's pixel.
+TEST_F(GpuTest, FloorCausticThroughAFoldedPieceMatchesTheReference) {
+  Scene s = loadScene((dataDir().parent_path().parent_path() / "docs" / "scenes" / "floor.json").string());
+  s.surface.resolution = 256;
+  const double tanY = std::tan(0.5 * s.camera.fovYDeg * M_PI / 180.0), tanX = tanY * 320.0 / 240.0;
+  const double qx = (2.0 * 101.5 / 320.0 - 1.0) * tanX, qy = (1.0 - 2.0 * 205.5 / 240.0) * tanY;
+  const Vec3 e = s.camera.position;
+  Vec3 f{s.camera.lookAt[0] - e[0], s.camera.lookAt[1] - e[1], s.camera.lookAt[2] - e[2]};
+  const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  for (double& c : f) c /= fl;
+  Vec3 r{f[1] * s.camera.up[2] - f[2] * s.camera.up[1], f[2] * s.camera.up[0] - f[0] * s.camera.up[2], f[0] * s.camera.up[1] - f[1] * s.camera.up[0]};
+  const double rl = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  for (double& c : r) c /= rl;
+  const Vec3 u{r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]};
+  for (int k = 0; k < 3; ++k) s.camera.lookAt[size_t(k)] = e[size_t(k)] + f[size_t(k)] + qx * r[size_t(k)] + qy * u[size_t(k)];
+  s.camera.width = 41;
+  s.camera.height = 31;
+  const ImageRgb gpu = renderGpu(s).image;
+  ReferenceOptions ro;
+  ro.relativeTolerance = 1e-3;
+  const ImageRgb ref = renderReference(s, ro).image;
+  std::printf("[ floor caustic through a fold ] centre pixel: GPU %g, reference %g (green)\n", gpu.at(20, 15)[1], ref.at(20, 15)[1]);
+  EXPECT_NEAR(gpu.at(20, 15)[1] / ref.at(20, 15)[1], 1.0, 0.01);
+  const ErrorStats st = compareImages(gpu, ref, 0.01);
+  std::printf("[ floor caustic through a fold ] against the reference: %s\n", st.describe().c_str());
   EXPECT_LE(st.relRmse, 0.01) << st.describe();
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
 }
