@@ -436,8 +436,9 @@ float preimageCubic(vec3 a[3], float s) {
   return dot(p0, cross(p1, p2));
 }
 
-// The receiver's light from every preimage of y (relative to the eye, at ray parameter lambda).
-vec3 foldedReceiverLight(float lambda, vec3 n, vec3 albedo, uint id) {
+// The receiver's light from every preimage of y (relative to the eye, at ray parameter lambda);
+// `hostSurface`: instead the beams' irradiance there (the host's irradiance output).
+vec3 foldedEndLight(float lambda, bool hostSurface, vec3 n, vec3 albedo, uint id) {
   vec3 y = lambda * gDir;
   vec3 a[3] = vec3[3](gA[0] - y, gA[1] - y, gA[2] - y);
   // f(s) = c0 + c1 s + c2 s^2 + c3 s^3; its derivative's roots bound the monotonic parts.
@@ -465,7 +466,8 @@ vec3 foldedReceiverLight(float lambda, vec3 n, vec3 albedo, uint id) {
   for (int k = 0; k < ncut; ++k) {
     float lo = cuts[k], hi = cuts[k + 1];
     float flo = preimageCubic(a, lo), fhi = preimageCubic(a, hi);
-    if (!(flo * fhi <= 0.0) || !(hi > lo)) continue;
+    // (lo, hi]: a root on a cut belongs to the part before it (counted once).
+    if (!(flo * fhi < 0.0 || fhi == 0.0) || !(hi > lo)) continue;
     for (int it = 0; it < 40; ++it) {
       float mid = 0.5 * (lo + hi), fm = preimageCubic(a, mid);
       if ((fm <= 0.0) == (flo <= 0.0)) {
@@ -483,12 +485,15 @@ vec3 foldedReceiverLight(float lambda, vec3 n, vec3 albedo, uint id) {
     float w1 = dot(cross(d, e2), nn) / nn2, w2 = dot(cross(e1, d), nn) / nn2;
     const float tol = 1e-4;
     if (w1 < -tol || w2 < -tol || w1 + w2 > 1.0 + tol) continue;
-    light += receiverRadianceAt(vec3(w1, w2, s), lambda, n, albedo, id);
+    light += hostSurface ? beamIrradianceAt(vec3(w1, w2, s), lambda) : receiverRadianceAt(vec3(w1, w2, s), lambda, n, albedo, id);
   }
   return light;
 }
 
 void main() {
+#ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
+  outIrradiance = vec4(0.0);
+#endif
   if (kShading == kShadingTrivial) {
     outColor = vec4(1e-6, 1e-6, 1e-6, 0.0);
     return;
@@ -562,15 +567,18 @@ void main() {
     if (kHasReceivers) {
       bool floorEnd = lfloor <= lobject;
       receiverLight = lend == lreceiver && lreceiver < 1.0e38
-                          ? foldedReceiverLight(lreceiver, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
-                                                floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object)
+                          ? foldedEndLight(lreceiver, false, floorEnd ? vec3(0.0, 0.0, 1.0) : nObject,
+                                           floorEnd ? frame.floorAlbedo : frame.objectAlbedo[object].rgb, floorEnd ? kNoObject : object)
                           : vec3(0.0);
     }
+#ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
+    hostLight = lend == lhost && lhost < lreceiver ? foldedEndLight(lhost, true, vec3(0.0), vec3(0.0), kNoObject) : vec3(0.0);
+#endif
     radiance = foldedLight(sa, sb, lend, anyInside) + receiverLight;
-    crossed = anyInside || any(greaterThan(receiverLight, vec3(0.0)));
+    crossed = anyInside || any(greaterThan(receiverLight, vec3(0.0))) || any(greaterThan(hostLight, vec3(0.0)));
   }
 #ifdef LIGHTSHAFTS_VARIANT_IRRADIANCE
-  outIrradiance = vec4(hostLight, 0.0);
+  outIrradiance = vec4(kShading == kShadingFull ? hostLight : vec3(0.0), 0.0);
 #endif
   if (kShading == kShadingCount) {
     outColor = vec4(crossed ? 1.0 : 0.0, 1.0, 0.0, 0.0);

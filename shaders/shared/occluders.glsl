@@ -15,6 +15,8 @@ layout(std430, set = 0, binding = kBindingOccluderTiles) readonly buffer Occlude
 // a fragment's segment lies in one piece of one volume, whose light-space footprint is about one
 // grid cell (tens of texels at the suggested size); on flat water the level of detail draws the
 // patch as a few volumes and a segment may cross the whole map (2048 texels, 128 tiles).
+// A segment crosses at most 2 x 128 tiles of a 2048-texel map and 2 x 16 texels of a tile: these
+// budgets cover maps up to 8192 texels a side (docs/embedding.md).
 const int kMaxOccluderTileSteps = 1024;
 const int kMaxOccluderTexelSteps = 64;  // per tile
 
@@ -78,7 +80,7 @@ struct OccluderWalk {
   float t;         // where the walk is
   float tileEnd;   // the current tile's end (t), when walking its texels
   bool inTile;
-  int steps;
+  int tileSteps, texelSteps;
 };
 
 OccluderWalk startOccluderWalk(vec3 e, vec3 d, float la, float lb) {
@@ -99,7 +101,7 @@ OccluderWalk startOccluderWalk(vec3 e, vec3 d, float la, float lb) {
   w.tile = startWalk(w.A.xy, w.D.xy, t0, float(kOccluderTile), w.tiles);
   w.inTile = false;
   w.tileEnd = t0;
-  w.steps = 0;
+  w.tileSteps = w.texelSteps = 0;
   return w;
 }
 
@@ -107,9 +109,9 @@ OccluderWalk startOccluderWalk(vec3 e, vec3 d, float la, float lb) {
 bool nextOccluderShadow(inout OccluderWalk w, out float lo, out float hi) {
   lo = hi = w.lb;
   ivec2 texels = ivec2(frame.occluderTexels);
-  while (w.t < w.t1 && w.steps < kMaxOccluderTileSteps + kMaxOccluderTexelSteps * 8) {
-    ++w.steps;
+  while (w.t < w.t1 && w.tileSteps < kMaxOccluderTileSteps) {
     if (!w.inTile) {  // the next tile the segment may pass behind an occluder in
+      ++w.tileSteps;
       float tNext = walkEnd(w.tile, w.t1);
       float deepest = w.A.z + (w.D.z > 0.0 ? tNext : w.t) * w.D.z;  // the segment's deepest point in it
       bool behind = deepest > occluderTileMin[w.tile.cell.y * w.tiles.x + w.tile.cell.x] + frame.occluderBias;
@@ -121,14 +123,16 @@ bool nextOccluderShadow(inout OccluderWalk w, out float lo, out float hi) {
       w.inTile = true;
       w.tileEnd = inside ? tNext : w.t1;
       w.texel = startWalk(w.A.xy, w.D.xy, w.t, 1.0, texels);
+      w.texelSteps = 0;
     }
+    ++w.texelSteps;
     float tNext = min(walkEnd(w.texel, w.tileEnd), w.tileEnd);
     float m = texelFetch(uOccluders, w.texel.cell, 0).r + frame.occluderBias;
     float a = w.t, b = tNext;
     keepWhere(w.A.z - m, w.D.z, a, b);  // A.z + t D.z - m >= 0: behind the stored depth
     bool inside = walkStep(w.texel, texels);
     w.t = tNext;
-    if (!inside || !(w.t < w.tileEnd)) {
+    if (!inside || !(w.t < w.tileEnd) || w.texelSteps >= kMaxOccluderTexelSteps) {
       w.t = w.tileEnd;
       w.inTile = false;
     }

@@ -97,13 +97,9 @@ TEST_F(GpuTest, FloorCausticsMatchTheReference) {
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
 }
 
-// A caustic focus on the floor that a folded piece carries (docs/scenes/floor.json at 256², its
-// 320 x 240 frame's pixel (101, 205): beams meet there through the fold of a piece the hits do not
-// bound). The same eye and field of view (so the same level of detail and pieces) at 41 x 31, the
-// centre pixel's ray through that pixel's, keeps the reference cheap. Measured: see below;
-// counting the one preimage Newton converges to, in the piece the hits bound, gave 94 against
-// 1081 (green) at the full frame's pixel.
-TEST_F(GpuTest, FloorCausticThroughAFoldedPieceMatchesTheReference) {
+// docs/scenes/floor.json at 256² with the same eye and field of view (so the same level of detail
+// and pieces) at 41 x 31, the centre pixel's ray through the 320 x 240 frame's pixel (101, 205).
+Scene foldFocusScene() {
   Scene s = loadScene((dataDir().parent_path().parent_path() / "docs" / "scenes" / "floor.json").string());
   s.surface.resolution = 256;
   const double tanY = std::tan(0.5 * s.camera.fovYDeg * M_PI / 180.0), tanX = tanY * 320.0 / 240.0;
@@ -119,6 +115,17 @@ TEST_F(GpuTest, FloorCausticThroughAFoldedPieceMatchesTheReference) {
   for (int k = 0; k < 3; ++k) s.camera.lookAt[size_t(k)] = e[size_t(k)] + f[size_t(k)] + qx * r[size_t(k)] + qy * u[size_t(k)];
   s.camera.width = 41;
   s.camera.height = 31;
+  return s;
+}
+
+// A caustic focus on the floor that a folded piece carries (docs/scenes/floor.json at 256², its
+// 320 x 240 frame's pixel (101, 205): beams meet there through the fold of a piece the hits do not
+// bound). The same eye and field of view (so the same level of detail and pieces) at 41 x 31, the
+// centre pixel's ray through that pixel's, keeps the reference cheap. Measured: see below;
+// counting the one preimage Newton converges to, in the piece the hits bound, gave 94 against
+// 1081 (green) at the full frame's pixel.
+TEST_F(GpuTest, FloorCausticThroughAFoldedPieceMatchesTheReference) {
+  const Scene s = foldFocusScene();
   const ImageRgb gpu = renderGpu(s).image;
   ReferenceOptions ro;
   ro.relativeTolerance = 1e-3;
@@ -129,6 +136,49 @@ TEST_F(GpuTest, FloorCausticThroughAFoldedPieceMatchesTheReference) {
   std::printf("[ floor caustic through a fold ] against the reference: %s\n", st.describe().c_str());
   EXPECT_LE(st.relRmse, 0.01) << st.describe();
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
+}
+
+// The irradiance output sums the same preimages as the floor's receiver: the host's plane where the
+// floor was (z = -7 m, as view depth) against the floor's own sunlight (albedo 1, no ambient light
+// or sky), both at the fold's focus: (1/pi) sum_i E_i cos_i e^{-cL} against (1/pi) sum_i E_i
+// cos(theta_t) e^{-cL}, equal to within the beams' tilt (cos_i / cos(theta_t) within a few per cent).
+TEST_F(GpuTest, IrradianceOutputSumsEveryPreimageAtAFold) {
+  Scene withFloor = foldFocusScene();
+  withFloor.floor->albedo = {1, 1, 1};
+  withFloor.water.ambient = {0, 0, 0};
+  withFloor.sky.radiance = {0, 0, 0};
+  Scene open = withFloor;
+  open.floor.reset();
+  const uint32_t w = open.camera.width, h = open.camera.height;
+  HeadlessContext& ctx = sharedContext();
+  // The view depth of the plane z = -7 along each pixel's ray (the closed form's ray length over flat
+  // water: the plane lies below every wave).
+  Scene flat = withFloor;
+  flat.surface.waves.clear();
+  HostDepth depth;
+  depth.zNear = 0.1f;
+  depth.values.assign(size_t(w) * h, 1.0f);
+  for (uint32_t j = 0; j < h; ++j)
+    for (uint32_t i = 0; i < w; ++i) {
+      const double l = flatWaterPixel(flat, i, j).rayLength;
+      depth.values[size_t(j) * w + i] = float(1.0 - 0.1 / (l / rayLengthPerViewDepth(flat, i, j)));
+    }
+  auto rf = Renderer::create(ctx.deviceInfo());
+  ASSERT_TRUE(rf && rf.value()->setScene(withFloor));
+  const ImageRgb floorImage = ctx.render(*rf.value(), w, h).image;
+  auto ro = Renderer::create(ctx.deviceInfo());
+  ASSERT_TRUE(ro && ro.value()->setScene(open));
+  ImageRgb irradiance;
+  const ImageRgb cut = ctx.render(*ro.value(), w, h, &depth, nullptr, &irradiance).image;
+  // The floor's receiver term: the floor image less the in-scatter up to it.
+  const double ct = std::sqrt(1.0 - std::pow(std::sin(open.sun.zenithDeg * M_PI / 180.0) / open.water.ior, 2.0));
+  const uint32_t ci = 20, cj = 15;
+  const double L = flatWaterPixel(flat, ci, cj).rayLength;
+  const double c = open.water.absorption[1] + open.water.scattering[1];
+  const double receiver = floorImage.at(ci, cj)[1] - cut.at(ci, cj)[1];
+  const double fromIrradiance = irradiance.at(ci, cj)[1] * ct * std::exp(-c * L) / M_PI;
+  std::printf("[ irradiance at a fold ] centre pixel: floor's sunlight %g, from the irradiance output %g\n", receiver, fromIrradiance);
+  EXPECT_NEAR(fromIrradiance / receiver, 1.0, 0.05);
 }
 
 }  // namespace

@@ -27,24 +27,7 @@ const ObjectsCase kCases[] = {
 
 // The example: a floor 12 m down, a box and a sphere, the sun 30 degrees from the zenith.
 Scene objectsScene(const ObjectsCase& c) {
-  Scene s;
-  s.camera.position = c.eye;
-  s.camera.lookAt = c.lookAt;
-  s.camera.width = 96;
-  s.camera.height = 64;
-  s.sun.zenithDeg = 30;
-  s.sun.azimuthDeg = 0;
-  s.sun.irradiance = {1000, 900, 800};
-  s.water.absorption = {0.08, 0.04, 0.03};
-  s.water.scattering = {0.03, 0.04, 0.05};
-  s.water.phase = PhaseModel::HenyeyGreenstein;
-  s.water.g = 0.8;
-  s.water.ambient = c.ambient ? Rgb{2, 3, 4} : Rgb{0, 0, 0};
-  s.sky.radiance = c.ambient ? Rgb{20, 30, 40} : Rgb{0, 0, 0};
-  s.surface.size = 200;
-  s.surface.center = {0, 0};
-  s.surface.resolution = 9;
-  s.floor = Floor{12.0, {0.6, 0.55, 0.45}};
+  Scene s = flatFloorScene(c.eye, c.lookAt, c.ambient);
   SceneObject box;
   box.shape = SceneObject::Shape::Box;
   box.min = {4, -1, -7};

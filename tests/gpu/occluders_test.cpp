@@ -31,24 +31,8 @@ const OccluderCase kCases[] = {
 
 constexpr double kBoxMin[3] = {4, -1, -7}, kBoxMax[3] = {6, 1, -5};
 
-Scene flatFloorScene(const OccluderCase& c) {
-  Scene s;
-  s.camera.position = c.eye;
-  s.camera.lookAt = c.lookAt;
-  s.camera.width = 96;
-  s.camera.height = 64;
-  s.sun.zenithDeg = 30;
-  s.sun.irradiance = {1000, 900, 800};
-  s.water.absorption = {0.08, 0.04, 0.03};
-  s.water.scattering = {0.03, 0.04, 0.05};
-  s.water.phase = PhaseModel::HenyeyGreenstein;
-  s.water.g = 0.8;
-  s.water.ambient = {0, 0, 0};
-  s.sky.radiance = {0, 0, 0};
-  s.surface.size = 200;
-  s.surface.center = {0, 0};
-  s.surface.resolution = 9;
-  s.floor = Floor{12.0, {0.6, 0.55, 0.45}};
+Scene occluderScene(const OccluderCase& c) {
+  Scene s = flatFloorScene(c.eye, c.lookAt, false);
   s.render.maxDistance = 25;  // every ray ends on the floor first; the map covers 50 m
   return s;
 }
@@ -168,7 +152,7 @@ class HostOccluders_ : public GpuTest, public ::testing::WithParamInterface<Occl
 // texel of the shadow's edge flip between lit and shadowed (max 52, 75: the floor in shadow is dark).
 TEST_P(HostOccluders_, ShadowLikeTheScenesOwnBox) {
   const OccluderCase& c = GetParam();
-  const Scene open = flatFloorScene(c);
+  const Scene open = occluderScene(c);
   const HostBoxFrame f = renderWithHostBox(open);
   const ErrorStats st = compareOffTheBox(f, flatWaterImage(withTheBox(open)), c.name);
   ASSERT_GT(st.pixels, size_t(open.camera.width) * open.camera.height / 2) << st.describe();
@@ -206,7 +190,7 @@ INSTANTIATE_TEST_SUITE_P(Views, HostOccluders_, ::testing::ValuesIn(kCases),
 // misses the box, 0 where it meets it; derived here (Snell, unpolarised Fresnel, a slab test along
 // the refracted direction) without the renderer's code. Off the plane the output stays 0.
 TEST_F(GpuTest, IrradianceOutputIsTheBeamsIrradianceAtTheHostsDepth) {
-  Scene s = flatFloorScene(kCases[1]);
+  Scene s = occluderScene(kCases[1]);
   s.floor.reset();
   const uint32_t w = s.camera.width, h = s.camera.height;
   constexpr double kPlane = -10.0, kZNear = 0.1;
@@ -301,7 +285,7 @@ TEST_F(GpuTest, IrradianceOutputIsTheBeamsIrradianceAtTheHostsDepth) {
 
 // Bad occluder inputs are refused by record() with the cause named, and nothing is drawn.
 TEST_F(GpuTest, HostOccludersAreChecked) {
-  const Scene s = flatFloorScene(kCases[0]);
+  const Scene s = occluderScene(kCases[0]);
   HeadlessContext& ctx = sharedContext();
   auto renderer = Renderer::create(ctx.deviceInfo());
   ASSERT_TRUE(renderer);

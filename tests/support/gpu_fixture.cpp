@@ -25,6 +25,28 @@ Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution) {
   return s;
 }
 
+Scene flatFloorScene(const Vec3& eye, const Vec3& lookAt, bool ambientAndSky) {
+  Scene s;
+  s.camera.position = eye;
+  s.camera.lookAt = lookAt;
+  s.camera.width = 96;
+  s.camera.height = 64;
+  s.sun.zenithDeg = 30;
+  s.sun.azimuthDeg = 0;
+  s.sun.irradiance = {1000, 900, 800};
+  s.water.absorption = {0.08, 0.04, 0.03};
+  s.water.scattering = {0.03, 0.04, 0.05};
+  s.water.phase = PhaseModel::HenyeyGreenstein;
+  s.water.g = 0.8;
+  s.water.ambient = ambientAndSky ? Rgb{2, 3, 4} : Rgb{0, 0, 0};
+  s.sky.radiance = ambientAndSky ? Rgb{20, 30, 40} : Rgb{0, 0, 0};
+  s.surface.size = 200;
+  s.surface.center = {0, 0};
+  s.surface.resolution = 9;
+  s.floor = Floor{12.0, {0.6, 0.55, 0.45}};
+  return s;
+}
+
 HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight, const HostDepth* depth) {
   HeadlessContext& ctx = sharedContext();
   auto renderer = Renderer::create(ctx.deviceInfo(framesInFlight));

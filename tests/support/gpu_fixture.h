@@ -18,6 +18,10 @@ HeadlessContext& sharedContext();
 // The built-in default scene at a test-sized image and grid.
 Scene smallDefaultScene(uint32_t width, uint32_t height, uint32_t resolution);
 
+// Flat water over a floor 12 m down, the sun 30 degrees from the zenith, 96 x 64 (the objects' and
+// the host occluders' tests): the camera at `eye` toward `lookAt`; ambient light and sky or none.
+Scene flatFloorScene(const Vec3& eye, const Vec3& lookAt, bool ambientAndSky);
+
 // Renders with a fresh renderer through the public API; fails the test on any error.
 // With `depth`, the frame is cut at that host depth buffer.
 HeadlessContext::Frame renderGpu(const Scene& scene, uint32_t framesInFlight = 1, const HostDepth* depth = nullptr);

@@ -490,5 +490,41 @@ void timing(uint32_t resolution) {
 TEST(ReferenceTiming, DISABLED_Grid64) { timing(64); }
 TEST(ReferenceTiming, DISABLED_Grid256) { timing(256); }
 
+// A mesh built in code (its SceneObject::min/max left at their defaults) is found by the reference:
+// the cube's twelve triangles where a box is render as that box (flat water, a floor below).
+TEST(Reference, MeshBuiltInCodeRendersAsItsBox) {
+  Scene s;
+  s.camera.position = {0, -6, -8};
+  s.camera.lookAt = {5, 0, -9};
+  s.camera.width = 24;
+  s.camera.height = 16;
+  s.surface.waves.clear();
+  s.surface.size = 200;
+  s.surface.resolution = 9;
+  s.floor = Floor{12.0, {0.6, 0.55, 0.45}};
+  SceneObject box;
+  box.min = {4, -1, -7};
+  box.max = {6, 1, -5};
+  s.objects = {box};
+  ReferenceOptions ro;
+  ro.relativeTolerance = 1e-4;
+  const ImageRgb a = renderReference(s, ro).image;
+  SceneObject mesh;
+  mesh.shape = SceneObject::Shape::Mesh;
+  const Vec3 lo = box.min, hi = box.max;
+  auto corner = [&](int k) { return Vec3{(k & 1) ? hi[0] : lo[0], (k & 2) ? hi[1] : lo[1], (k & 4) ? hi[2] : lo[2]}; };
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    mesh.triangles.push_back({corner(q[0]), corner(q[1]), corner(q[2])});
+    mesh.triangles.push_back({corner(q[0]), corner(q[2]), corner(q[3])});
+  }
+  s.objects = {mesh};
+  validateScene(s);
+  const ImageRgb b = renderReference(s, ro).image;
+  double worst = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) worst = std::max(worst, std::abs(double(a.rgb[i]) - b.rgb[i]) / std::max(1e-3, double(a.rgb[i])));
+  EXPECT_LE(worst, 1e-3);
+}
+
 }  // namespace
 }  // namespace lightshafts

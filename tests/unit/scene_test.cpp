@@ -2,6 +2,7 @@
 // failure kind in tests/data/bad/, numeric edge cases, memory limits, the canonical round trip and
 // a seeded mutation fuzzer over tests/data/fuzz_seeds/.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -412,6 +413,25 @@ TEST(SceneJson, MeshesBuiltInCodeAreValidated) {
   s.camera.position = {5, 0, -4.9};  // just above it
   s.camera.lookAt = {10, 0, -4.9};
   EXPECT_NO_THROW(validateScene(s));
+}
+
+// The mesh reader's own checks on what tinyobjloader would accept: a file over the triangle limit is
+// refused from its face lines before it is parsed; a "nan" in a file with CR-only line endings is
+// found as on any other line.
+TEST(SceneJson, MeshFilesAreCheckedBeforeTheyAreParsed) {
+  const fs::path dir = fs::temp_directory_path() / ("lightshafts_mesh_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    std::ofstream big(dir / "big.obj");
+    big << "v 0 0 -9\nv 1 0 -9\nv 0 1 -9\n";
+    for (uint32_t i = 0; i <= limits().maxMeshTriangles; ++i) big << "f 1 2 3\n";
+  }
+  { std::ofstream(dir / "cr.obj") << "v 0 0 -9\rv nan 0 -9\rv 0 1 -9\rf 1 2 3\r"; }
+  const std::string big = errorOf(R"({"objects": [{"mesh": {"file": "big.obj"}}]})", dir.string());
+  EXPECT_NE(big.find("big.obj\": more than 65536 triangles"), std::string::npos) << big;
+  const std::string cr = errorOf(R"({"objects": [{"mesh": {"file": "cr.obj"}}]})", dir.string());
+  EXPECT_NE(cr.find("cr.obj\", line 2: vertex coordinate \"nan\" is not a finite number"), std::string::npos) << cr;
+  fs::remove_all(dir);
 }
 
 TEST(SceneJson, BriefExampleMessagesVerbatim) {

@@ -548,8 +548,9 @@ int main(int argc, char** argv) {
       sceneDepth.image = depth.image;
       sceneDepth.view = depth.view;
       sceneDepth.layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;  // read-only inside, restored after
-      sceneDepth.lastStage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-      sceneDepth.lastAccess = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+      // Its last use, and (the renderer gives it back for the same) its next: the box's lit pass tests it early.
+      sceneDepth.lastStage = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+      sceneDepth.lastAccess = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
       sceneDepth.zNear = float(zNear);  // the host's projection: infinite far plane
       sceneDepth.zFar = 0.0f;
       frame.depth = &sceneDepth;

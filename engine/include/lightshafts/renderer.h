@@ -95,7 +95,7 @@ struct DepthTarget {
 struct OccluderProjection {
   std::array<float, 16> worldToClip{};  // column-major: scene coordinates [m] -> Vulkan clip space (x, y in [-1, 1], depth in [0, 1], w = 1)
   std::array<float, 3> direction{};     // the direction it projects along: the refracted sun of flat water (unit, downward)
-  uint32_t suggestedSize = 0;           // texels per side for about 2 cm per texel over the lit patch (at most 4096)
+  uint32_t suggestedSize = 0;           // texels per side for about 2 cm per texel over the lit patch (256 to 2048)
 };
 
 struct OccluderDepth {

@@ -90,7 +90,7 @@ struct Floor {
 struct SceneObject {
   enum class Shape { Box, Sphere, Mesh };
   Shape shape = Shape::Box;
-  Vec3 min{0, 0, 0}, max{1, 1, 1};  // box: axis-aligned corners [m]; mesh: its bounding box (validateScene checks it)
+  Vec3 min{0, 0, 0}, max{1, 1, 1};  // box: axis-aligned corners [m]; mesh: its bounding box as read (the renderer and the reference compute their own from the triangles)
   Vec3 center{0, 0, 0};             // sphere [m]
   double radius = 1.0;              // sphere [m] > 0
   // Mesh: triangles in scene coordinates [m] (scale and translate applied), drawn two-sided; the

@@ -66,21 +66,11 @@ bool hasStencil(VkFormat f) {
   return f == VK_FORMAT_D24_UNORM_S8_UINT || f == VK_FORMAT_D32_SFLOAT_S8_UINT || f == VK_FORMAT_D16_UNORM_S8_UINT;
 }
 
-// A sampled depth image's barrier from the host's last use to the fragment stages' reads.
+// A sampled depth image's barrier from the host's last use to the readers' (fragment stages).
 VkImageMemoryBarrier2 sampledIn(VkImage image, VkFormat format, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 lastStage,
                                 VkAccessFlags2 lastAccess, VkPipelineStageFlags2 readers = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT) {
-  VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  b.srcStageMask = lastStage;
-  b.srcAccessMask = lastAccess;
-  b.dstStageMask = readers;
-  b.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
   const VkImageAspectFlags aspect = VK_IMAGE_ASPECT_DEPTH_BIT | (hasStencil(format) ? VK_IMAGE_ASPECT_STENCIL_BIT : 0);
-  b.subresourceRange = {aspect, 0, 1, 0, 1};
-  return b;
+  return gpu::imageBarrier(image, aspect, from, to, lastStage, lastAccess, readers, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
 // Its way back: reads only, so an execution dependency suffices.
@@ -95,19 +85,11 @@ VkImageMemoryBarrier2 sampledOut(const VkImageMemoryBarrier2& in, VkPipelineStag
   return back;
 }
 
-// A colour attachment's barrier from the host's last use to the shafts' blends.
+// A colour attachment's barrier from the host's last use to the renderer's blends.
 VkImageMemoryBarrier2 attachmentIn(VkImage image, VkImageLayout from, VkPipelineStageFlags2 lastStage, VkAccessFlags2 lastAccess) {
-  VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-  b.srcStageMask = lastStage;
-  b.srcAccessMask = lastAccess;
-  b.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-  b.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-  b.oldLayout = from;
-  b.newLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  return b;
+  return gpu::imageBarrier(image, VK_IMAGE_ASPECT_COLOR_BIT, from, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, lastStage, lastAccess,
+                           VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                           VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
 }
 
 // Its way back to the host's layout (none where it stays in COLOR_ATTACHMENT_OPTIMAL or was UNDEFINED).
@@ -142,15 +124,7 @@ HostImages::HostImages(const FrameTarget& color, const DepthTarget* depth, VkFor
     occludersIn_ = sampledIn(occluders->image, occluders->format, occluders->layout, occludersReadLayout_, occluders->lastStage,
                              occluders->lastAccess, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT);
   }
-  colorIn_.srcStageMask = color.lastStage;
-  colorIn_.srcAccessMask = color.lastAccess;
-  colorIn_.dstStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-  colorIn_.dstAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-  colorIn_.oldLayout = color.layout;
-  colorIn_.newLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  colorIn_.srcQueueFamilyIndex = colorIn_.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  colorIn_.image = color.image;
-  colorIn_.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  colorIn_ = attachmentIn(color.image, color.layout, color.lastStage, color.lastAccess);
   if (!depth) return;
   depthReadLayout_ = readLayoutOf(*depth, depthFormat);
   depthIn_ = sampledIn(depth->image, depthFormat, depth->layout, depthReadLayout_, depth->lastStage, depth->lastAccess);
@@ -169,16 +143,7 @@ void HostImages::release(const gpu::DeviceRef& dev, VkCommandBuffer cmd) const {
   VkImageMemoryBarrier2 out[4];
   uint32_t count = 0;
   if (irradiance_ && attachmentOut(irradianceIn_, irradiance_->lastStage, irradiance_->lastAccess, out[count])) ++count;
-  if (color_.layout != VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL && color_.layout != VK_IMAGE_LAYOUT_UNDEFINED) {
-    VkImageMemoryBarrier2 back = colorIn_;
-    back.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    back.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    back.dstStageMask = color_.lastStage;
-    back.dstAccessMask = color_.lastAccess;
-    back.oldLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    back.newLayout = color_.layout;
-    out[count++] = back;
-  }
+  if (attachmentOut(colorIn_, color_.lastStage, color_.lastAccess, out[count])) ++count;
   if (depth_ && depthReadLayout_ != depth_->layout) out[count++] = sampledOut(depthIn_, depth_->lastStage, depth_->lastAccess);
   if (occluders_ && occludersReadLayout_ != occluders_->layout)
     out[count++] = sampledOut(occludersIn_, occluders_->lastStage, occluders_->lastAccess);

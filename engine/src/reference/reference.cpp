@@ -113,6 +113,18 @@ std::unique_ptr<Model> buildModel(const Scene& scene) {
   const auto start = std::chrono::steady_clock::now();
   auto m = std::make_unique<Model>();
   m->scene = scene;
+  // A mesh's bounding box from its triangles (hitMesh culls with it; a Scene built in code may leave
+  // SceneObject::min/max as they were).
+  for (SceneObject& o : m->scene.objects) {
+    if (o.shape != SceneObject::Shape::Mesh || o.triangles.empty()) continue;
+    o.min = o.max = o.triangles[0][0];
+    for (const auto& tri : o.triangles)
+      for (const Vec3& p : tri)
+        for (int a = 0; a < 3; ++a) {
+          o.min[a] = std::min(o.min[a], p[a]);
+          o.max[a] = std::max(o.max[a], p[a]);
+        }
+  }
   m->surface = std::make_unique<SurfaceModel>(scene);
   m->optics = makeOptics(scene);
   const Camera& cam = scene.camera;

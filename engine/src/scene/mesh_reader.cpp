@@ -1,14 +1,14 @@
 // lightshafts: Wavefront OBJ meshes of scene.objects (docs/scene-format.md, "objects"), read with
 // Debian's tinyobjloader (double precision). Only the faces' positions are used: polygons are
-// triangulated as fans, normals, texture coordinates, groups and materials are ignored (mtllib lines
-// are not followed). Every problem is one SceneError naming the key and the file.
+// triangulated by tinyobjloader; normals, texture coordinates, groups and materials are ignored
+// (mtllib lines are not followed). Every problem is one SceneError naming the key and the file.
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
-#include <sstream>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -49,32 +49,53 @@ std::string firstLine(const std::string& s) {
 
 // What tinyobjloader accepts silently and we refuse: a vertex with fewer than three coordinates or a
 // coordinate that is not a finite number (it reads "nan" as 0), a face with fewer than three
-// vertices (it drops it with a warning).
-void checkObjLines(const std::string& text, const std::string& file, const std::string& path) {
-  size_t lineNo = 0;
+// vertices (it drops it with a warning). Also counts the faces' triangles, so that a file over the
+// limit is refused before it is parsed (tinyobjloader's memory grows with it). Lines end at \n or
+// \r; nothing is copied.
+size_t checkObjLines(const std::string& text, const std::string& file, const std::string& path) {
+  size_t lineNo = 0, triangles = 0, faces = 0;
+  auto space = [](char c) { return c == ' ' || c == '\t'; };
   for (size_t pos = 0; pos < text.size();) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
+    size_t end = pos;
+    while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
     ++lineNo;
-    std::istringstream line(text.substr(pos, end - pos));
+    const std::string_view line(text.data() + pos, end - pos);
     pos = end + 1;
-    std::string tag;
-    if (!(line >> tag) || (tag != "v" && tag != "f")) continue;
-    std::vector<std::string> tokens;
-    for (std::string t; line >> t;) tokens.push_back(t);
-    const std::string where = "mesh file \"" + file + "\", line " + std::to_string(lineNo) + ": ";
-    if (tag == "f") {
-      if (tokens.size() < 3) fail(path, where + "a face needs at least 3 vertices, got " + std::to_string(tokens.size()));
-      continue;
+    if (end < text.size() && text[end] == '\r' && pos < text.size() && text[pos] == '\n') ++pos;
+    size_t i = 0;
+    while (i < line.size() && space(line[i])) ++i;
+    if (i + 1 >= line.size() || (line[i] != 'v' && line[i] != 'f') || !space(line[i + 1])) continue;
+    const bool face = line[i] == 'f';
+    auto where = [&] { return "mesh file \"" + file + "\", line " + std::to_string(lineNo) + ": "; };
+    size_t tokens = 0;
+    for (i += 1;;) {
+      while (i < line.size() && space(line[i])) ++i;
+      if (i >= line.size() || line[i] == '#') break;
+      size_t j = i;
+      while (j < line.size() && !space(line[j])) ++j;
+      if (!face && tokens < 3) {
+        char buf[64] = {};
+        const std::string_view tok = line.substr(i, j - i);
+        std::memcpy(buf, tok.data(), std::min(tok.size(), sizeof buf - 1));
+        char* stop = nullptr;
+        const double x = std::strtod(buf, &stop);
+        if (tok.size() >= sizeof buf || stop == buf || *stop != '\0' || !std::isfinite(x))
+          fail(path, where() + "vertex coordinate " + quote(std::string(tok)) + " is not a finite number");
+      }
+      ++tokens;
+      i = j;
     }
-    if (tokens.size() < 3) fail(path, where + "a vertex needs 3 coordinates, got " + std::to_string(tokens.size()));
-    for (size_t k = 0; k < 3; ++k) {
-      char* stop = nullptr;
-      const double x = std::strtod(tokens[k].c_str(), &stop);
-      if (stop == tokens[k].c_str() || *stop != '\0' || !std::isfinite(x))
-        fail(path, where + "vertex coordinate " + quote(tokens[k]) + " is not a finite number");
+    if (face) {
+      if (tokens < 3) fail(path, where() + "a face needs at least 3 vertices, got " + std::to_string(tokens));
+      ++faces;
+      triangles += tokens - 2;
+      if (triangles > limits().maxMeshTriangles)
+        fail(path, "mesh file \"" + file + "\": more than " + std::to_string(limits().maxMeshTriangles) + " triangles");
+    } else if (tokens < 3) {
+      fail(path, where() + "a vertex needs 3 coordinates, got " + std::to_string(tokens));
     }
   }
+  return faces;
 }
 
 }  // namespace
@@ -91,7 +112,7 @@ std::string resolveMeshPath(const std::string& file, const std::string& baseDire
 std::vector<std::array<Vec3, 3>> readObjMesh(const std::string& file, double scale, const Vec3& translate,
                                               const std::string& path) {
   const std::string text = readMeshText(file, path);
-  checkObjLines(text, file, path);
+  const size_t faceLines = checkObjLines(text, file, path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
@@ -128,7 +149,9 @@ std::vector<std::array<Vec3, 3>> readObjMesh(const std::string& file, double sca
       first += n;
     }
   }
-  if (triangles.empty()) fail(path, "mesh file \"" + file + "\" has no faces");
+  if (triangles.empty())
+    fail(path, "mesh file \"" + file + "\" has no faces" +
+                   (faceLines ? " (tinyobjloader triangulated none of its " + std::to_string(faceLines) + " face lines)" : std::string()));
   return triangles;
 }
 

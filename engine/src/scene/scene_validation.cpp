@@ -310,7 +310,7 @@ void validateFloor(const Floor& f, const Scene& s) {
                               " m) is below the floor at z = " + fmt(-f.depth) + " m");
 }
 
-// Whether p lies inside object o (a mesh: an odd number of crossings along a fixed direction).
+// Whether p lies inside object o (a mesh: an odd number of crossings along most of three directions).
 bool insideObject(const SceneObject& o, const Vec3& p) {
   if (o.shape == SceneObject::Shape::Box)
     return p[0] >= o.min[0] && p[0] <= o.max[0] && p[1] >= o.min[1] && p[1] <= o.max[1] && p[2] >= o.min[2] && p[2] <= o.max[2];
@@ -318,13 +318,19 @@ bool insideObject(const SceneObject& o, const Vec3& p) {
     const double dx = p[0] - o.center[0], dy = p[1] - o.center[1], dz = p[2] - o.center[2];
     return dx * dx + dy * dy + dz * dz <= o.radius * o.radius;
   }
-  const Vec3 dir{0.5773502691896258, 0.5773502691896257, 0.5773502691896259};  // off every axis and edge
-  int crossings = 0;
-  for (const auto& tri : o.triangles) {
-    double t;
-    if (math::hitTriangle(tri, p, dir, 0.0, t)) ++crossings;
+  // Three directions off the axes and the diagonals; a ray through an edge or a vertex can miscount,
+  // so the majority of the three parities decides.
+  const Vec3 dirs[3] = {{0.48, 0.6, 0.64}, {-0.7, 0.1, 0.7071067811865476}, {0.3, -0.8, -0.5196152422706632}};
+  int odd = 0;
+  for (const Vec3& dir : dirs) {
+    int crossings = 0;
+    for (const auto& tri : o.triangles) {
+      double t;
+      if (math::hitTriangle(tri, p, dir, 0.0, t)) ++crossings;
+    }
+    odd += crossings % 2;
   }
-  return crossings % 2 == 1;
+  return odd >= 2;
 }
 
 // The object's shape checked (finite, in range); returns its highest point.
