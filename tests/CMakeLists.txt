@@ -17,18 +17,29 @@ set(test_env
   "LIGHTSHAFTS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   "LP_NUM_THREADS=2")
 # Sanitizer build: leak checking stays on for our code; third_party/sanitizers/lsan.supp lists the
-# driver stack's process-lifetime allocations, and lavapipe is preloaded so that the Vulkan loader
-# cannot unload it at vkDestroyInstance (which turns its static caches into unattributable leak
-# reports, see lsan.supp). verify_asan_link_order=0 allows that preload ahead of libasan.
+# driver stack's process-lifetime allocations, and lavapipe and the validation layer are preloaded so
+# that the Vulkan loader cannot unload them at vkDestroyInstance (which turns their static caches
+# into unattributable leak reports, see lsan.supp). verify_asan_link_order=0 allows that preload ahead of libasan.
 if(LIGHTSHAFTS_SANITIZE)
   find_library(LIGHTSHAFTS_LVP_LIBRARY vulkan_lvp)
   list(APPEND test_env
     "ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0"
     "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/third_party/sanitizers/lsan.supp:print_suppressions=0"
     "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  # The validation layer is kept loaded by a preloaded helper that dlopens it RTLD_NODELETE
+  # (third_party/sanitizers/keep_layer_loaded.c says why; preloading the layer itself lets its vk*
+  # entry points interpose the loader's).
+  add_library(lightshafts_keep_layer_loaded SHARED ${PROJECT_SOURCE_DIR}/third_party/sanitizers/keep_layer_loaded.cpp)
+  target_link_libraries(lightshafts_keep_layer_loaded PRIVATE ${CMAKE_DL_LIBS})
+  # Uninstrumented (it is preloaded ahead of the ASan runtime), at a path the environment can name.
+  target_compile_options(lightshafts_keep_layer_loaded PRIVATE -fno-sanitize=all)
+  target_link_options(lightshafts_keep_layer_loaded PRIVATE -fno-sanitize=all)
+  set_target_properties(lightshafts_keep_layer_loaded PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+  set(preload "${PROJECT_BINARY_DIR}/lib/liblightshafts_keep_layer_loaded.so")
   if(LIGHTSHAFTS_LVP_LIBRARY)
-    list(APPEND test_env "LD_PRELOAD=${LIGHTSHAFTS_LVP_LIBRARY}")
+    string(PREPEND preload "${LIGHTSHAFTS_LVP_LIBRARY}:")
   endif()
+  list(APPEND test_env "LD_PRELOAD=${preload}")
 endif()
 set(test_env_list ${test_env})  # for add_test ENVIRONMENT, which takes the list as it is
 # gtest_discover_tests of CMake 3.25 (PRE_TEST) keeps only the first element of a PROPERTIES
@@ -37,6 +48,9 @@ set(test_env_list ${test_env})  # for add_test ENVIRONMENT, which takes the list
 # `cmake -E env ...` as the target's CROSSCOMPILING_EMULATOR, which discovery and every test use.
 function(lightshafts_discover_tests target)
   set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;${test_env}")
+  if(TARGET lightshafts_keep_layer_loaded)
+    add_dependencies(${target} lightshafts_keep_layer_loaded)
+  endif()
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES ${ARGN})
 endfunction()
 
