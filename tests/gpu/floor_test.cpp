@@ -102,17 +102,11 @@ TEST_F(GpuTest, FloorCausticsMatchTheReference) {
 Scene foldFocusScene() {
   Scene s = loadScene((dataDir().parent_path().parent_path() / "docs" / "scenes" / "floor.json").string());
   s.surface.resolution = 256;
-  const double tanY = std::tan(0.5 * s.camera.fovYDeg * M_PI / 180.0), tanX = tanY * 320.0 / 240.0;
-  const double qx = (2.0 * 101.5 / 320.0 - 1.0) * tanX, qy = (1.0 - 2.0 * 205.5 / 240.0) * tanY;
-  const Vec3 e = s.camera.position;
-  Vec3 f{s.camera.lookAt[0] - e[0], s.camera.lookAt[1] - e[1], s.camera.lookAt[2] - e[2]};
-  const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  for (double& c : f) c /= fl;
-  Vec3 r{f[1] * s.camera.up[2] - f[2] * s.camera.up[1], f[2] * s.camera.up[0] - f[0] * s.camera.up[2], f[0] * s.camera.up[1] - f[1] * s.camera.up[0]};
-  const double rl = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-  for (double& c : r) c /= rl;
-  const Vec3 u{r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]};
-  for (int k = 0; k < 3; ++k) s.camera.lookAt[size_t(k)] = e[size_t(k)] + f[size_t(k)] + qx * r[size_t(k)] + qy * u[size_t(k)];
+  Camera frame = s.camera;  // the preset's 320 x 240 frame
+  frame.width = 320;
+  frame.height = 240;
+  const Vec3 d = viewDirection(frame, 101, 205), e = s.camera.position;
+  s.camera.lookAt = {e[0] + d[0], e[1] + d[1], e[2] + d[2]};
   s.camera.width = 41;
   s.camera.height = 31;
   return s;

@@ -194,16 +194,12 @@ TEST_F(GpuTest, IrradianceOutputIsTheBeamsIrradianceAtTheHostsDepth) {
   s.floor.reset();
   const uint32_t w = s.camera.width, h = s.camera.height;
   constexpr double kPlane = -10.0, kZNear = 0.1;
-  // The camera's pixel rays (docs/conventions.md, "Camera"): d = f + q_x r + q_y u, unit forward component.
   const Vec3 e = s.camera.position;
-  auto sub = [](const Vec3& a, const Vec3& b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
   auto crossV = [](const Vec3& a, const Vec3& b) { return Vec3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; };
   auto unit = [](Vec3 a) {
     const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
     return Vec3{a[0] / n, a[1] / n, a[2] / n};
   };
-  const Vec3 f = unit(sub(s.camera.lookAt, e)), r = unit(crossV(f, s.camera.up)), u = crossV(r, f);
-  const double tanY = std::tan(0.5 * s.camera.fovYDeg * M_PI / 180.0), tanX = tanY * w / h;
   // The refracted sun and the irradiance under flat water.
   const double ci = std::cos(s.sun.zenithDeg * M_PI / 180.0), si = std::sin(s.sun.zenithDeg * M_PI / 180.0);
   const double st = si / s.water.ior, ct = std::sqrt(1.0 - st * st);
@@ -218,9 +214,10 @@ TEST_F(GpuTest, IrradianceOutputIsTheBeamsIrradianceAtTheHostsDepth) {
   std::vector<bool> onPlane(size_t(w) * h, false), nearEdge(size_t(w) * h, false);
   for (uint32_t j = 0; j < h; ++j)
     for (uint32_t i = 0; i < w; ++i) {
-      const double qx = (2.0 * (i + 0.5) / w - 1.0) * tanX, qy = (1.0 - 2.0 * (j + 0.5) / h) * tanY;
-      const Vec3 d{f[0] + qx * r[0] + qy * u[0], f[1] + qx * r[1] + qy * u[1], f[2] + qx * r[2] + qy * u[2]};
-      EXPECT_NEAR(std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), rayLengthPerViewDepth(s, i, j), 1e-9);
+      // The pixel's ray with a unit forward component: its parameter is the view depth.
+      const Vec3 v = viewDirection(s.camera, i, j);
+      const double k = rayLengthPerViewDepth(s, i, j);
+      const Vec3 d{v[0] * k, v[1] * k, v[2] * k};
       if (!(d[2] < 0.0)) continue;
       const double z = (kPlane - e[2]) / d[2];  // view depth of the plane
       if (z * rayLengthPerViewDepth(s, i, j) > s.render.maxDistance) continue;

@@ -52,23 +52,6 @@ double phase(const Water& water, double cosTheta) {
   return (1.0 - g * g) / (4.0 * std::numbers::pi * denom * std::sqrt(denom));
 }
 
-// View direction through the centre of pixel (i, j), conventions.md "Camera".
-Vec3 viewDirection(const Camera& cam, uint32_t i, uint32_t j) {
-  const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1],
-                             cam.lookAt[2] - cam.position[2]},
-                            "look_at == position");
-  const Vec3 r = normalized(cross(f, cam.up), "up parallel to the view direction");
-  const Vec3 u = cross(r, f);
-  const double w = cam.width;
-  const double h = cam.height;
-  const double tanHalf = std::tan(radians(cam.fovYDeg) * 0.5);
-  const double sx = (2.0 * (i + 0.5) / w - 1.0) * tanHalf * w / h;
-  const double sy = (1.0 - 2.0 * (j + 0.5) / h) * tanHalf;
-  return normalized({f[0] + sx * r[0] + sy * u[0], f[1] + sx * r[1] + sy * u[1],
-                     f[2] + sx * r[2] + sy * u[2]},
-                    "pixel ray");
-}
-
 // Clips [lo, hi] to { l : alpha + beta l <= gamma }. Leaves lo > hi when empty.
 void clipLinear(double alpha, double beta, double gamma, double& lo, double& hi) {
   if (beta > 0.0) {
@@ -368,6 +351,23 @@ ClosedFormTerms pixel(const Scene& scene, uint32_t i, uint32_t j) {
 }
 
 }  // namespace
+
+// View direction through the centre of pixel (i, j), conventions.md "Camera".
+Vec3 viewDirection(const Camera& cam, uint32_t i, uint32_t j) {
+  const Vec3 f = normalized({cam.lookAt[0] - cam.position[0], cam.lookAt[1] - cam.position[1],
+                             cam.lookAt[2] - cam.position[2]},
+                            "look_at == position");
+  const Vec3 r = normalized(cross(f, cam.up), "up parallel to the view direction");
+  const Vec3 u = cross(r, f);
+  const double w = cam.width;
+  const double h = cam.height;
+  const double tanHalf = std::tan(radians(cam.fovYDeg) * 0.5);
+  const double sx = (2.0 * (i + 0.5) / w - 1.0) * tanHalf * w / h;
+  const double sy = (1.0 - 2.0 * (j + 0.5) / h) * tanHalf;
+  return normalized({f[0] + sx * r[0] + sy * u[0], f[1] + sx * r[1] + sy * u[1],
+                     f[2] + sx * r[2] + sy * u[2]},
+                    "pixel ray");
+}
 
 Rgb ClosedFormTerms::total() const {
   return {shafts[0] + ambient[0] + surface[0] + floor[0], shafts[1] + ambient[1] + surface[1] + floor[1],

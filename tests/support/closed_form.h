@@ -38,6 +38,9 @@ struct ClosedFormTerms {
 // width and height > 0. Throws std::out_of_range if i >= width or j >= height.
 ClosedFormTerms flatWaterPixel(const Scene& scene, uint32_t i, uint32_t j);
 
+// The unit direction through the centre of pixel (i, j) of `cam` (docs/conventions.md, "Camera").
+Vec3 viewDirection(const Camera& cam, uint32_t i, uint32_t j);
+
 // Distance along pixel (i, j)'s ray (through its centre) per metre of view depth: |d| for the ray
 // d = f + q_x r + q_y u scaled to a unit forward component. A host surface at view depth z ends the
 // ray at z * this (docs/conventions.md, "Host geometry").
