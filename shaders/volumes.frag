@@ -23,8 +23,11 @@ layout(constant_id = kSpecTrivial) const uint kShading = kShadingFull;
 // Without objects the segment is one lit part: no per-fragment arrays (lavapipe keeps them in
 // per-lane memory, and they made the raster 1.5x slower even where they went unused).
 layout(constant_id = kSpecHasObjects) const bool kHasObjects = false;
-// Code no lane runs still costs on lavapipe: the receivers' (a floor or objects) is specialised away.
+// Code no lane runs still costs on lavapipe: the receivers' (a floor or objects) is specialised away,
+// and so is the code of the rare pieces (the eye in or on them, folded: a fraction of a percent of
+// the fragments) in the draw of the others (kSpecRarePieces: passes/shafts_pass.h).
 layout(constant_id = kSpecHasReceivers) const bool kHasReceivers = false;
+layout(constant_id = kSpecRarePieces) const bool kRarePieces = true;
 #include "volume.glsl"
 
 #include "piece_inputs.glsl"
@@ -409,12 +412,12 @@ void intersectPiece() {
 void segmentStart(out float lIn, out vec3 cIn) {
   lIn = 0.0;
   cIn = vec3(0.0);
-  bool eyeInside = (pFlags.x & kFlagEyeEntry) != 0u;
-  LIGHTSHAFTS_RARELY((pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
+  bool eyeInside = kRarePieces && (pFlags.x & kFlagEyeEntry) != 0u;
+  LIGHTSHAFTS_RARELY(kRarePieces && (pFlags.x & kFlagEyeNear) != 0u) {  // the eye on the boundary: does this ray go in?
     float size = max(max(length(gE1), length(gE2)), distance(gE1, gE2)) + (gSHi - gSLo);
     eyeInside = pieceContains(gA, gT, gSLo, gSHi, (kEyeProbe * size / gRayScale) * gDir, 0.0, cIn);
   }
-  LIGHTSHAFTS_RARELY(eyeInside) {
+  LIGHTSHAFTS_RARELY(kRarePieces && eyeInside) {
     pieceContains(gA, gT, gSLo, gSHi, vec3(0.0), -kEyeNearMargin, cIn);
     cIn = clamp(cIn, vec3(0.0, 0.0, gSLo), vec3(1.0, 1.0, gSHi));
   }
@@ -554,7 +557,7 @@ void main() {
   radiance += receiverLight;
   // A folded piece: the in-scattered light of every preimage, integrated over s (foldedLight),
   // instead of the one segment's, and its receiver's light from every preimage of the ray's end.
-  LIGHTSHAFTS_RARELY((pFlags.x & kFlagFolded) != 0u) {
+  LIGHTSHAFTS_RARELY(kRarePieces && (pFlags.x & kFlagFolded) != 0u) {
     setUpFold();
     // The eye bounds the range where the segment starts at it (lIn = 0; else cIn is a hit's).
     float sa = max(lIn == 0.0 ? min(gHitSLo, cIn.z) : gHitSLo, gSLo), sb = min(lIn == 0.0 ? max(gHitSHi, cIn.z) : gHitSHi, gSHi);

@@ -2,10 +2,13 @@
 // Shafts pass for render.decomposition = "volumes", vertex stage: pulls the hull triangles written
 // by hulls.comp; the piece (volume id, s-range) is constant over each triangle. What the fragments
 // need of the piece and of the frame is read and prepared here, once per hull vertex, and handed
-// down flat (shared/piece_inputs.glsl says why).
+// down flat (shared/piece_inputs.glsl says why). The shafts pass draws the hulls twice, once per
+// class of pieces (passes/shafts_pass.h): the other class's triangles go off screen whole (all three
+// vertices share the piece's flags), so the clipper drops them.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 const uint kPhase = 1u;  // volume.glsl's lightAt is not used here
+layout(constant_id = kSpecRarePieces) const bool kRarePieces = true;
 #include "volume.glsl"
 #define LIGHTSHAFTS_PIECE_OUTPUTS
 #include "piece_inputs.glsl"
@@ -14,7 +17,8 @@ layout(std430, set = 0, binding = kBindingVertices) readonly buffer VertexBuf { 
 
 void main() {
   HullVertexGpu v = verts[gl_VertexIndex];
-  gl_Position = vec4(v.ndc, 0.5, 1.0);
+  bool rare = (v.flags & (kFlagEyeEntry | kFlagEyeNear | kFlagFolded)) != 0u;
+  gl_Position = rare == kRarePieces ? vec4(v.ndc, 0.5, 1.0) : vec4(2.0, 2.0, 0.5, 1.0);
   loadVolume(v.volume);
   vec3 eye = frame.eye;
   // setUpPiece's per-piece terms: the s-length over which the shape stays affine within

@@ -163,6 +163,7 @@ LIGHTSHAFTS_CONST uint kSpecTrivial = 6;     // shafts / volumes.frag: kShading*
 LIGHTSHAFTS_CONST uint kSpecHasObjects = 7;  // volumes.frag: scene.objects present (their shadows split the segments)
 LIGHTSHAFTS_CONST uint kSpecHasReceivers = 8;  // volumes.frag: a floor or objects present (view rays may end on them)
 LIGHTSHAFTS_CONST uint kSpecHasOccluders = 9;  // volumes.frag: a host occluder depth bound (FrameInputs::occluders)
+LIGHTSHAFTS_CONST uint kSpecRarePieces = 10;   // volumes.vert/.frag: this draw is of the rare pieces (the eye in or on them, folded)
 
 // Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
 LIGHTSHAFTS_CONST uint kShadingFull = 0u;

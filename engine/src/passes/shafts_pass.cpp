@@ -51,17 +51,25 @@ ShaftsPass::ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const Shaft
             {gpu::kSpecHasDepth, variant.depth ? 1u : 0u},
             {gpu::kSpecHasObjects, variant.objects ? 1u : 0u},
             {gpu::kSpecHasReceivers, variant.receivers ? 1u : 0u},
-            {gpu::kSpecHasOccluders, variant.occluders ? 1u : 0u}};
+            {gpu::kSpecHasOccluders, variant.occluders ? 1u : 0u},
+            {gpu::kSpecRarePieces, volumes ? 0u : 1u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
+  if (volumes) {
+    d.spec.back().value = 1u;
+    rarePipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
+  }
 }
 
 void ShaftsPass::record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch) const {
   const auto& fn = *ctx_.dev->fn;
   const VkDeviceSize offset = offsetof(gpu::CountersGpu, draws) + VkDeviceSize(batch) * sizeof(gpu::uvec4);
   bindings_.bind(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fb.slot);
-  fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_.get());
-  fn.vkCmdDrawIndirect(cmd, fb.counters, offset, 1, sizeof(VkDrawIndirectCommand));
+  for (const gpu::OwnedPipeline* p : {&pipeline_, &rarePipeline_}) {
+    if (!p->get()) continue;
+    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p->get());
+    fn.vkCmdDrawIndirect(cmd, fb.counters, offset, 1, sizeof(VkDrawIndirectCommand));
+  }
 }
 
 }  // namespace lightshafts::passes

@@ -2,6 +2,13 @@
 // the in-scattered sunlight per fragment (shaders/volumes.vert + volumes.frag for the volume hulls,
 // shafts.vert + shafts.frag for the tetrahedra regions). Draws indirectly
 // from the counters buffer. Recorded inside the renderer's dynamic-rendering scope.
+//
+// The volume hulls are drawn twice from the same triangles, each draw keeping one class of pieces
+// (volumes.vert moves the other's triangles off screen): the rare pieces (the eye in or on them,
+// kFlagEyeEntry / kFlagEyeNear, a handful per frame; folded ones, kFlagFolded, a fraction of a
+// percent of the fragments) with all of volumes.frag, every other piece with a fragment stage
+// specialised without their code (kSpecRarePieces). On lavapipe code that no lane runs still
+// costs: the eye's and the folds' made every fragment about 25 % slower (docs/benchmarks.md).
 
 #pragma once
 
@@ -34,7 +41,8 @@ class ShaftsPass {
   PassContext ctx_;
   ShaftsVariant variant_;
   PassBindings bindings_;
-  gpu::OwnedPipeline pipeline_;
+  gpu::OwnedPipeline pipeline_;      // tetrahedra; volumes: the common pieces
+  gpu::OwnedPipeline rarePipeline_;  // volumes: the rare pieces (none for tetrahedra)
 };
 
 }  // namespace lightshafts::passes
