@@ -123,7 +123,7 @@ TEST_F(ViewCli, PausedScreenshotEqualsRenderToolPng) {
 TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
   LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string view = path("view.png"), at0 = path("t0.png"), at05 = path("t05.png");
-  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01" + kScene);
+  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01 --moving-scale 1" + kScene);
   ASSERT_EQ(render("--png " + at0 + " --exposure 0.01" + kScene).code, 0);
   ASSERT_EQ(render("--png " + at05 + " --exposure 0.01 --time 0.5" + kScene).code, 0);
   const ImageRgb v = lightshafts::tools::readImage(view);
@@ -139,13 +139,37 @@ TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
 TEST_F(ViewCli, MovingFramesUseTheInteractiveBudget) {
   LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string moving = path("moving.png"), still = path("still.png");
-  const std::string common = " --frames 3 --exposure 0.01 --moving-resolution 8" + std::string(kScene);
+  const std::string common = " --frames 3 --exposure 0.01 --moving-resolution 8 --moving-scale 1" + std::string(kScene);
   LIGHTSHAFTS_VIEW_OR_SKIP(m, "--screenshot " + moving + " --time-step 0" + common);
   LIGHTSHAFTS_VIEW_OR_SKIP(f, "--paused --screenshot " + still + common);
   EXPECT_NE(m.out.find("(moving budget)"), std::string::npos) << m.out;
   EXPECT_NE(f.out.find("(full budget)"), std::string::npos) << f.out;
   const Diff d = diff(lightshafts::tools::readImage(moving), lightshafts::tools::readImage(still));
   EXPECT_GT(d.mean, 0.5) << "the 8^2 grid drew the same image as the scene's";
+}
+
+// While moving, the budget's render scale: frames are drawn at --moving-scale of the render size
+// and shown upscaled (nearest neighbour). With the scene's grid and level of detail kept, the
+// 160x120 window shows the render tool's 80x60 image, each pixel twice in x and y; paused, the
+// viewer draws at the full size again.
+TEST_F(ViewCli, MovingFramesAreDrawnAtTheMovingScale) {
+  LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
+  const std::string moving = path("moving.png"), half = path("half.png");
+  const std::string budget = " --frames 3 --exposure 0.01 --moving-resolution 0 --moving-lod-pixels 0 --moving-scale 0.5";
+  LIGHTSHAFTS_VIEW_OR_SKIP(m, "--screenshot " + moving + " --time-step 0" + budget + kScene);
+  EXPECT_NE(m.out.find("(moving budget), drawn at 80x60"), std::string::npos) << m.out;
+  LIGHTSHAFTS_VIEW_OR_SKIP(f, "--paused --screenshot " + path("still.png") + budget + kScene);
+  EXPECT_NE(f.out.find("(full budget), drawn at 160x120"), std::string::npos) << f.out;
+  ASSERT_EQ(render("--png " + half + " --exposure 0.01 --width 80 --height 60 --resolution 16").code, 0);
+  const ImageRgb v = lightshafts::tools::readImage(moving), h = lightshafts::tools::readImage(half);
+  ASSERT_EQ(v.width, 160u);
+  ASSERT_EQ(h.width, 80u);
+  ImageRgb up(160, 120);
+  for (uint32_t y = 0; y < 120; ++y)
+    for (uint32_t x = 0; x < 160; ++x)
+      for (int c = 0; c < 3; ++c) up.rgb[(size_t(y) * 160 + x) * 3 + c] = h.rgb[(size_t(y / 2) * 80 + x / 2) * 3 + c];
+  const Diff d = diff(v, up);
+  EXPECT_LE(d.max, 2.0) << "mean " << d.mean;
 }
 
 // Device loss (VK_LAYER_LIGHTSHAFTS_fault, tests/fault_layer) at the viewer's second submission:
@@ -175,7 +199,7 @@ TEST_F(ViewCli, BadInputExits2WithoutWritingAFile) {
   const std::string txt = path("out.txt"), png = path("out.png");
   for (const std::string& args : std::vector<std::string>{"--screenshot " + txt, "--screenshot " + png + " --frames 0",
                                   "--screenshot " + path("nodir/out.png"), "--scene " + path("missing.json") + " --screenshot " + png,
-                                  "--screenshot " + png + " --scale 0", "--no-such-flag"}) {
+                                  "--screenshot " + png + " --scale 0", "--screenshot " + png + " --moving-scale 1.5", "--no-such-flag"}) {
     const ToolRun r = run("env -u DISPLAY -u WAYLAND_DISPLAY " + viewer + " " + args);
     EXPECT_EQ(r.code, 2) << args << ": " << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << ": " << r.out;

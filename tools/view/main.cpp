@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
   app.add_option("--moving-resolution", vo.movingResolution,
                  "While anything moves: at most this many surface grid vertices per side (0 = the scene's; default 64)")
       ->check(CLI::Range(0u, 4096u));
+  app.add_option("--moving-scale", vo.movingScale,
+                 "While anything moves: render at this fraction of the render size (nearest-neighbour upscale; 1 = the same; "
+                 "default 0.5)")
+      ->check(CLI::Range(0.05, 1.0));
   app.add_option("--exposure", vo.exposure, "Exposure multiplier on radiance (0 = automatic: the 99.5th percentile, as the PNG output)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--paused", vo.paused, "Start with the waves paused (Space toggles)");

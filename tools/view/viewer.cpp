@@ -117,6 +117,7 @@ struct FrameSlot {
   bool screenshotPending = false;
   bool exposureKnown = false;  // tone-mapped with a metered or manual exposure
   double frameTime = 0;        // wave time of the frame recorded in this slot
+  VkExtent2D extent{};         // the part of `radiance` drawn (the render size, or less while moving)
   uint64_t frameNumber = 0;
 };
 
@@ -145,6 +146,7 @@ class Viewer {
   void handleInput(double dt);
   void updateScene();
   Scene drawnScene() const;
+  VkExtent2D drawnExtent() const;
   bool insideAnObject(const Vec3& p) const { return insideObject(scene_, p); }
   void updateTitle();
   void writeScreenshot();
@@ -172,7 +174,7 @@ class Viewer {
   std::array<FrameSlot, kFramesInFlight> slots_{};
   uint32_t slot_ = 0;
   uint64_t frameIndex_ = 0;
-  VkExtent2D renderExtent_{};
+  VkExtent2D renderExtent_{};  // the radiance targets' size: the window's times --scale
 
   FrameStats lastStats_{};  // of the latest finished frame
   uint64_t lastStatsFrame_ = 0;
@@ -300,8 +302,8 @@ void Viewer::recordFrame(FrameSlot& s, uint32_t imageIndex, bool screenshotFrame
   in.color.layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
   in.color.lastStage = VK_PIPELINE_STAGE_2_CLEAR_BIT;
   in.color.lastAccess = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-  in.color.width = renderExtent_.width;
-  in.color.height = renderExtent_.height;
+  in.color.width = s.extent.width;
+  in.color.height = s.extent.height;
   in.slot = slot_;
   const Status st = renderer_->record(cmd, in);
   if (!st) {
@@ -315,7 +317,7 @@ void Viewer::recordFrame(FrameSlot& s, uint32_t imageIndex, bool screenshotFrame
   if (meter) {
     transition(dev, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_CLEAR_BIT,
                VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
-    copyImageToBuffer(vk, cmd, rad, renderExtent_, s.readback.handle());
+    copyImageToBuffer(vk, cmd, rad, s.extent, s.readback.handle());
     transition(dev, cmd, rad, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
   } else {
@@ -351,7 +353,7 @@ void Viewer::recordTonemap(VkCommandBuffer cmd, uint32_t imageIndex, bool screen
   ri.colorAttachmentCount = 1;
   ri.pColorAttachments = &color;
   vk.vkCmdBeginRendering(cmd, &ri);
-  tonemap_->record(cmd, slot_, sw.extent, renderExtent_, exposure(), sw.encodeSrgb);
+  tonemap_->record(cmd, slot_, sw.extent, slots_[slot_].extent, exposure(), sw.encodeSrgb);
   vk.vkCmdEndRendering(cmd);
 
   if (screenshotFrame) {  // read back what the window shows
@@ -381,8 +383,8 @@ void Viewer::finishSlot(FrameSlot& s) {
   }
   // A frame that overflowed the sub-volume buffer dropped geometry: it is not metered.
   if (s.readbackPending && stats.valid && !stats.overflow) {
-    const size_t n = size_t(renderExtent_.width) * renderExtent_.height;
-    ImageRgb img(renderExtent_.width, renderExtent_.height);
+    const size_t n = size_t(s.extent.width) * s.extent.height;
+    ImageRgb img(s.extent.width, s.extent.height);
     const float* src = static_cast<const float*>(s.readback.mapped());
     for (size_t i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = src[i * 4 + c];
@@ -418,10 +420,11 @@ bool Viewer::frame(bool screenshotFrame) {
 
   updateScene();
   drawnMoving_ = moving_ || !paused_;
-  const Status ss = renderer_->setScene(drawnScene());
+  const Status ss = renderer_->setScene(drawnScene());  // its camera's size: drawnExtent()
   if (!ss) throw std::runtime_error("Renderer::setScene: " + ss.error().message);
   s.frameTime = scene_.surface.time;
   s.frameNumber = frameIndex_;
+  s.extent = drawnExtent();
   recordFrame(s, imageIndex, screenshotFrame);
 
   gpu::check(vk.vkResetFences(device, 1, &s.fence), "vkResetFences");
@@ -483,9 +486,19 @@ void Viewer::updateScene() {
 Scene Viewer::drawnScene() const {
   Scene s = scene_;
   if (!drawnMoving_) return s;
+  const VkExtent2D e = drawnExtent();
+  s.camera.width = e.width;
+  s.camera.height = e.height;
   s.render.lodPixels = std::max(s.render.lodPixels, opt_.movingLodPixels);
   if (opt_.movingResolution > 0) s.surface.resolution = std::min(s.surface.resolution, std::max(opt_.movingResolution, 2u));
   return s;
+}
+
+// The size drawn this frame: the render size, or --moving-scale of it while something moves.
+VkExtent2D Viewer::drawnExtent() const {
+  if (!drawnMoving_ || opt_.movingScale >= 1) return renderExtent_;
+  return {std::max(1u, uint32_t(std::lround(renderExtent_.width * opt_.movingScale))),
+          std::max(1u, uint32_t(std::lround(renderExtent_.height * opt_.movingScale)))};
 }
 
 void Viewer::handleInput(double dt) {
@@ -545,7 +558,7 @@ void Viewer::updateTitle() {
   std::snprintf(buf, sizeof buf,
                 "lightshafts-view | %ux%u grid %u | %s budget: lod %.0f px | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, "
                 "composite %.1f%s | t %.2f s%s | sun %.0f/%.0f | turbidity %.2f | g %.2f | exposure %s%.3g | %s",
-                renderExtent_.width, renderExtent_.height, drawn.surface.resolution, drawnMoving_ ? "moving" : "full",
+                drawn.camera.width, drawn.camera.height, drawn.surface.resolution, drawnMoving_ ? "moving" : "full",
                 drawn.render.lodPixels, g.frame, g.surface, g.decomposition, g.raster,
                 g.composite, lastStats_.overflow ? " (overflow)" : "", lastStatsTime_, paused_ ? " (paused)" : "", scene_.sun.zenithDeg,
                 scene_.sun.azimuthDeg, turbidity_, scene_.water.g, manualExposure_ > 0 ? "" : "auto ", exposure(),
@@ -621,9 +634,10 @@ void Viewer::run() {
   if (!opt_.quiet) {
     const PassTimes& g = lastStats_.gpu;
     std::fprintf(stderr,
-                 "lightshafts-view on %s: %llu frames, last at t = %.3f s (%s budget): GPU %.2f ms (surface %.2f, decomposition %.2f, "
-                 "raster %.2f, composite %.2f), exposure %.4g; wrote %s (%ux%u)\n",
+                 "lightshafts-view on %s: %llu frames, last at t = %.3f s (%s budget), drawn at %ux%u: GPU %.2f ms (surface %.2f, "
+                 "decomposition %.2f, raster %.2f, composite %.2f), exposure %.4g; wrote %s (%ux%u)\n",
                  host_->deviceName().c_str(), static_cast<unsigned long long>(drawn), lastStatsTime_, drawnMoving_ ? "moving" : "full",
+                 drawnExtent().width, drawnExtent().height,
                  g.frame, g.surface, g.decomposition,
                  g.raster, g.composite, exposure(), opt_.screenshot.c_str(), screenshotExtent_.width, screenshotExtent_.height);
   }
