@@ -8,12 +8,30 @@
 
 layout(constant_id = kSpecHasSky) const bool kHasSurfaceTerm = true;
 layout(constant_id = kSpecHasAmbient) const bool kHasAmbient = true;
+// The scene's waves, when at most kMaxHeldWaves (0: read from the frame block at every step).
+layout(constant_id = kSpecWaveCount) const uint kWaveCount = 0u;
+const uint kWaveSlots = kWaveCount > 0u ? kWaveCount : 1u;
+vec4 gWaves[kWaveSlots];  // (k cos direction, k sin direction, amplitude, phase), set once per pixel
+
+void holdWaves() {
+  for (uint i = 0u; i < kWaveCount; ++i) {
+    Wave w = wave(i);
+    gWaves[i] = vec4(w.k * cos(w.direction), w.k * sin(w.direction), w.amplitude, w.phase);
+  }
+}
+
+float heightAt(vec2 p) {
+  if (kWaveCount == 0u) return waveHeight(p);
+  float h = 0.0;
+  for (uint i = 0u; i < kWaveCount; ++i) h += gWaves[i].z * cos(dot(gWaves[i].xy, p) - gWaves[i].w);
+  return h;
+}
 
 layout(location = 0) out vec4 outColor;
 
 float surfaceGap(vec3 e, vec3 v, float l) {  // > 0 above the surface
   vec3 p = e + l * v;
-  return p.z - waveHeight(p.xy);
+  return p.z - heightAt(p.xy);
 }
 
 // Distance to the first crossing of the height field along the ray, or -1 within maxL.
@@ -53,6 +71,7 @@ float surfaceHit(vec3 e, vec3 v, float maxL) {
 }
 
 void main() {
+  holdWaves();
   vec3 d = pixelRay(gl_FragCoord.xy);
   vec3 v = normalize(d);
   vec3 e = frame.eye;

@@ -414,6 +414,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance)
   cv.ambient = positive(s.water.ambient);
   cv.surfaceTerm = positive(s.sky.radiance) || cv.ambient;
   cv.depth = depth;
+  cv.waves = s.surface.waves.size() <= gpu::kMaxHeldWaves ? uint32_t(s.surface.waves.size()) : 0u;
   if (!compositePass || !(compositePass->variant() == cv)) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);

@@ -164,6 +164,11 @@ LIGHTSHAFTS_CONST uint kSpecHasObjects = 7;  // volumes.frag: scene.objects pres
 LIGHTSHAFTS_CONST uint kSpecHasReceivers = 8;  // volumes.frag: a floor or objects present (view rays may end on them)
 LIGHTSHAFTS_CONST uint kSpecHasOccluders = 9;  // volumes.frag: a host occluder depth bound (FrameInputs::occluders)
 LIGHTSHAFTS_CONST uint kSpecRarePieces = 10;   // volumes.vert/.frag: this draw is of the rare pieces (the eye in or on them, folded)
+LIGHTSHAFTS_CONST uint kSpecWaveCount = 11;    // composite.frag: the scene's wave count when at most kMaxHeldWaves, else 0
+// The composite pass holds up to this many waves in registers (their wave vectors computed once per
+// pixel) for its surface search: a storage-buffer read in the fragment stage is a per-lane loop on
+// lavapipe, and the search evaluates the height field up to 120 times per pixel.
+LIGHTSHAFTS_CONST uint kMaxHeldWaves = 16;
 
 // Shading modes of the shafts fragment stages (specialization constant kSpecTrivial).
 LIGHTSHAFTS_CONST uint kShadingFull = 0u;

@@ -22,7 +22,8 @@ CompositePass::CompositePass(const PassContext& ctx, VkFormat colorFormat, const
   d.fragmentSpirv = kCompositeFragSpv;
   d.spec = {{gpu::kSpecHasSky, variant.surfaceTerm ? 1u : 0u},
                     {gpu::kSpecHasAmbient, variant.ambient ? 1u : 0u},
-                    {gpu::kSpecHasDepth, variant.depth ? 1u : 0u}};
+                    {gpu::kSpecHasDepth, variant.depth ? 1u : 0u},
+                    {gpu::kSpecWaveCount, variant.waves}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }

@@ -11,6 +11,7 @@ struct CompositeVariant {
   bool surfaceTerm = true;
   bool ambient = true;
   bool depth = false;  // host depth bound: the ray ends at the scene depth
+  uint32_t waves = 0;  // the scene's wave count where at most gpu::kMaxHeldWaves (held in registers), else 0
   bool operator==(const CompositeVariant&) const = default;
 };
 
