@@ -169,6 +169,7 @@ TEST_F(BenchCli, BadFlagsAndImpossibleSweepsExit2WithOneLineAndNoOutput) {
       {"--preset nowhere", "preset"},
       {"--sweep method=reference", "method"},
       {"--sweep lod_pixels=-1", "lod_pixels"},
+      {"--sweep lod_attenuation=11", "lod_attenuation"},
       {"--sweep floor=abc", "floor"},
       {"--sweep floor=-1", "floor"},
       {"--sweep objects=maybe", "objects"},

@@ -72,6 +72,21 @@ TEST_F(GpuTest, WaveLevelOfDetailStaysCloseToFullDetail) {
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.001) << st.describe();
 }
 
+// render.lod_attenuation: the budget grows where the light reaches the eye dimmed (docs/accuracy.md:
+// at the paper frame 1 adds about 1 % against full detail). Measured here at 16 pixels (none of
+// the 8,192 volumes coarsened without it): 1,832 volumes, relative RMSE 0.30 %, means 0.9997.
+TEST_F(GpuTest, WaveLevelOfDetailGrowsWithTheAttenuation) {
+  const ImageRgb full = renderGpu(shafts(0.0)).image;
+  Scene s = shafts(16.0);
+  const uint32_t plain = renderGpu(s).stats.volumes;
+  s.render.lodAttenuation = 1.0;
+  const HeadlessContext::Frame lod = renderGpu(s);
+  EXPECT_LT(lod.stats.volumes, plain);
+  const ErrorStats st = compareImages(lod.image, full, 0.01);
+  EXPECT_LE(st.relRmse, 0.01) << st.describe();
+  EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
+}
+
 TEST_F(GpuTest, WaveLevelOfDetailIsBitForBitReproducible) {
   const Scene s = shafts(64.0);
   const HeadlessContext::Frame a = renderGpu(s), b = renderGpu(s, 2);

@@ -107,6 +107,7 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
   EXPECT_EQ(a.render.segments, b.render.segments);
   EXPECT_EQ(a.render.slabs, b.render.slabs);
   EXPECT_EQ(a.render.lodPixels, b.render.lodPixels);
+  EXPECT_EQ(a.render.lodAttenuation, b.render.lodAttenuation);
   ASSERT_EQ(a.floor.has_value(), b.floor.has_value());
   if (a.floor) {
     EXPECT_EQ(a.floor->depth, b.floor->depth);
@@ -276,6 +277,7 @@ const std::map<std::string, BadCase>& badCases() {
       {"unknown_top_key.json", {"camra: unknown key", ""}},
       {"unknown_level_of_detail.json", {"render.level_of_detail: unknown level of detail \"high\"", "\"auto\" or \"off\""}},
       {"negative_lod_pixels.json", {"render.lod_pixels: must be in [0, 10000] pixels", "got -1"}},
+      {"large_lod_attenuation.json", {"render.lod_attenuation: must be in [0, 10]", "got 11"}},
       {"floor_above_the_waves.json", {"floor.depth: must be below the lowest possible surface point", "add up to 0.5 m"}},
       {"floor_albedo_above_one.json", {"floor.albedo: must be in [0, 1] in every channel", "1.5"}},
       {"floor_above_the_camera.json", {"floor.depth: the camera (z = -20 m) is below the floor", "z = -10 m"}},

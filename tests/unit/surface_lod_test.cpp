@@ -100,6 +100,21 @@ TEST(SurfaceLod, FinerNearTheEyeCoarserFarAway) {
   EXPECT_GT(L[(cells - 1) * cells + (cells - 1)], 1);
 }
 
+// render.lod_attenuation only lets blocks grow: every cell's leaf is at least as coarse as without
+// it, and the light 40 m away (e^{-0.22 x 40} of its brightness reaching the eye) much coarser, while
+// next to the eye, where the growth is e^0, the cells stay single.
+TEST(SurfaceLod, AttenuationCoarsensOnlyWhereTheLightIsDim) {
+  const lod::GridLodInput plain = view(257, 16.0);
+  lod::GridLodInput dim = plain;
+  dim.attenuation = 0.22;
+  const std::vector<uint8_t> a = lod::gridLodLevels(plain), b = lod::gridLodLevels(dim);
+  const uint32_t cells = 256;
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_GE(b[i], a[i]) << "cell " << i;
+  EXPECT_EQ(b[5 * cells + 20], 0);
+  EXPECT_GE(b[(cells - 1) * cells + (cells - 1)], a[(cells - 1) * cells + (cells - 1)] + 2);
+  EXPECT_LT(lod::buildGridLod(dim).volumes.size(), lod::buildGridLod(plain).volumes.size() / 2);
+}
+
 TEST(SurfaceLod, NothingCoarsensWithoutABudgetOrCloseUp) {
   EXPECT_TRUE(lod::buildGridLod(view(129, 0.0)).empty());
   EXPECT_FALSE(lod::buildGridLod(view(129, 16.0)).empty());

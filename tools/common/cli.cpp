@@ -26,6 +26,10 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
                  "Level of detail of waves: grid blocks whose side projects to at most this many pixels become one coarser volume "
                  "(0: every cell; overrides render.lod_pixels)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--lod-attenuation", opt.lodAttenuation,
+                 "Level of detail of waves: the pixel budget grows with the light's attenuation toward the eye, x e^(min(A c d, 4)) "
+                 "for a block d from the eye (0: none; overrides render.lod_attenuation)")
+      ->check(CLI::Range(0.0, 10.0));
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
   app.add_option("--shape-tolerance", opt.shapeTolerance, "Proposed method: split pieces where the rays spread by more than this x triangle size (render.shape_tolerance)");
@@ -79,6 +83,7 @@ void applyOverrides(const RenderOptions& opt, Scene& s) {
   if (opt.slabs) s.render.slabs = *opt.slabs;
   if (opt.shapeTolerance) s.render.shapeTolerance = *opt.shapeTolerance;
   if (opt.lodPixels) s.render.lodPixels = *opt.lodPixels;
+  if (opt.lodAttenuation) s.render.lodAttenuation = *opt.lodAttenuation;
   if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
   if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
   if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);

@@ -34,12 +34,15 @@ lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
   in.pixelsPerRadian = std::max(double(height), kLodMinLines) / (2.0 * std::tan(0.5 * scene.camera.fovYDeg * kPi / 180.0));
   const bool receivers = scene.floor || !scene.objects.empty();
   in.maxCellPixels = receivers ? std::min(scene.render.lodPixels, kFloorLodPixels) : scene.render.lodPixels;
+  double extinction = 1e30;
+  for (int c = 0; c < 3; ++c) extinction = std::min(extinction, scene.water.absorption[c] + scene.water.scattering[c]);
+  in.attenuation = scene.render.lodAttenuation * extinction;
   return in;
 }
 
 bool sameInput(const lod::GridLodInput& a, const lod::GridLodInput& b) {
   return a.n == b.n && a.size == b.size && a.centerX == b.centerX && a.centerY == b.centerY && a.maxWaveHeight == b.maxWaveHeight &&
-         a.eye == b.eye && a.refraction == b.refraction && a.pixelsPerRadian == b.pixelsPerRadian && a.maxCellPixels == b.maxCellPixels;
+         a.eye == b.eye && a.refraction == b.refraction && a.pixelsPerRadian == b.pixelsPerRadian && a.maxCellPixels == b.maxCellPixels && a.attenuation == b.attenuation;
 }
 
 // Grows `buf` to hold `bytes` (the slot is idle: the old buffer can go now); true if replaced.

@@ -63,7 +63,9 @@ class LevelMap {
   void split(uint32_t i0, uint32_t j0, uint32_t s) {
     if (i0 >= cells_ || j0 >= cells_) return;
     const bool inside = i0 + s <= cells_ && j0 + s <= cells_;
-    if (s == 1 || (inside && s * step_ * in_.pixelsPerRadian <= in_.maxCellPixels * distance(i0, j0, s))) {
+    const double d = inside ? distance(i0, j0, s) : 0.0;
+    const double budget = in_.maxCellPixels * std::exp(std::min(in_.attenuation * d, kMaxLodGrowth));
+    if (s == 1 || (inside && s * step_ * in_.pixelsPerRadian <= budget * d)) {
       fill(i0, j0, s, uint8_t(std::countr_zero(s)));
       return;
     }

@@ -4,7 +4,9 @@
 //
 // - A block of 2^L x 2^L cells becomes one coarse cell where its side, seen from the nearest point
 //   of the block's column of light (the footprint swept down along flat water's refraction vector,
-//   widened by the waves' height), projects to at most `maxCellPixels` pixels.
+//   widened by the waves' height), projects to at most `maxCellPixels` pixels, times
+//   e^{min(attenuation d, kMaxLodGrowth)} at that point's distance d (render.lod_attenuation: its
+//   light reaches the eye at most e^{-c d} as bright).
 // - Restricted: leaves that share an edge differ by at most one level.
 // - Crack-free: a coarse leaf whose neighbour across an edge is finer is fanned around its centre
 //   vertex, with that edge's midpoint (the neighbour's corner) as a vertex; a leaf without finer
@@ -21,6 +23,9 @@
 
 namespace lightshafts::lod {
 
+// The largest growth of the pixel budget with the attenuation: e^4, about 55x.
+constexpr double kMaxLodGrowth = 4.0;
+
 struct GridLodInput {
   uint32_t n = 2;               // vertices per side
   double size = 1.0;            // the patch's side [m]
@@ -30,6 +35,7 @@ struct GridLodInput {
   Vec3 refraction{0, 0, -1};    // flat water's refraction vector (unit, downward)
   double pixelsPerRadian = 1.0; // image height / (2 tan(fov_y / 2))
   double maxCellPixels = 0.0;   // render.lod_pixels: 0 keeps every cell
+  double attenuation = 0.0;     // [1/m] render.lod_attenuation x the least extinction coefficient
 };
 
 struct GridLod {

@@ -510,7 +510,7 @@ void parseObjects(const Json& j, const std::string& baseDirectory, std::vector<S
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
-  checkKeys(j, path, {"max_distance", "tolerance", "method", "decomposition", "quadrature", "level_of_detail", "lod_pixels", "split_foci", "fold_preimages", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
+  checkKeys(j, path, {"max_distance", "tolerance", "method", "decomposition", "quadrature", "level_of_detail", "lod_pixels", "lod_attenuation", "split_foci", "fold_preimages", "shape_tolerance", "focus_tolerance", "segments", "slabs"});
   if (const Json* v = member(j, "max_distance")) r.maxDistance = readNumber(*v, child(path, "max_distance"));
   if (const Json* v = member(j, "tolerance")) r.tolerance = readNumber(*v, child(path, "tolerance"));
   if (const Json* v = member(j, "method")) r.method = readEnum<Method>(*v, child(path, "method"), "method");
@@ -522,6 +522,7 @@ void parseRender(const Json& j, Render& r) {
     r.levelOfDetail = readEnum<LevelOfDetail>(*v, child(path, "level_of_detail"), "level of detail");
   }
   if (const Json* v = member(j, "lod_pixels")) r.lodPixels = readNumber(*v, child(path, "lod_pixels"));
+  if (const Json* v = member(j, "lod_attenuation")) r.lodAttenuation = readNumber(*v, child(path, "lod_attenuation"));
   if (const Json* v = member(j, "split_foci")) r.splitFoci = readBool(*v, child(path, "split_foci"));
   if (const Json* v = member(j, "fold_preimages")) r.foldPreimages = readBool(*v, child(path, "fold_preimages"));
   if (const Json* v = member(j, "shape_tolerance")) r.shapeTolerance = readNumber(*v, child(path, "shape_tolerance"));

@@ -22,6 +22,7 @@ namespace {
 constexpr double kMaxCoordinate = 1e5;  // [m] camera points and surface centre: float32 on the GPU
 constexpr double kMaxDistance = 1e5;    // [m] render.max_distance and surface.size
 constexpr double kMaxLodPixels = 1e4;   // render.lod_pixels: beyond any screen
+constexpr double kMaxLodAttenuation = 10.0;  // render.lod_attenuation: the growth's cap (e^4) is reached within 0.4 extinction lengths
 constexpr double kMinExtinction = 1e-9; // [1/m] a + b in every channel
 
 // Memory estimates used to refuse huge sizes before anything is allocated (they are deliberately
@@ -408,6 +409,7 @@ void validateRender(const Render& r) {
   checkNamed("render.quadrature", r.quadrature);
   checkNamed("render.level_of_detail", r.levelOfDetail);
   checkInterval("render.lod_pixels", r.lodPixels, 0.0, true, kMaxLodPixels, true, "pixels");
+  checkInterval("render.lod_attenuation", r.lodAttenuation, 0.0, true, kMaxLodAttenuation, true, "");
   checkInterval("render.shape_tolerance", r.shapeTolerance, 0.01, true, 100.0, true, "");
   checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
   checkCountRange("render.segments", r.segments, 1, kMaxSegments);

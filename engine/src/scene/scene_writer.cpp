@@ -127,6 +127,7 @@ OJson renderJson(const Render& r) {
   render["quadrature"] = enumName(r.quadrature, "render.quadrature");
   render["level_of_detail"] = enumName(r.levelOfDetail, "render.level_of_detail");
   render["lod_pixels"] = r.lodPixels;
+  render["lod_attenuation"] = r.lodAttenuation;
   render["split_foci"] = r.splitFoci;
   render["fold_preimages"] = r.foldPreimages;
   render["shape_tolerance"] = r.shapeTolerance;
