@@ -123,7 +123,7 @@ TEST_F(ViewCli, PausedScreenshotEqualsRenderToolPng) {
 TEST_F(ViewCli, AnimatedScreenshotMatchesRenderToolAtItsTime) {
   LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string view = path("view.png"), at0 = path("t0.png"), at05 = path("t05.png");
-  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01 --moving-scale 1" + kScene);
+  LIGHTSHAFTS_VIEW_OR_SKIP(r, "--screenshot " + view + " --frames 3 --time-step 0.25 --exposure 0.01 --moving-scale 1 --moving-lod-attenuation 0" + kScene);
   ASSERT_EQ(render("--png " + at0 + " --exposure 0.01" + kScene).code, 0);
   ASSERT_EQ(render("--png " + at05 + " --exposure 0.01 --time 0.5" + kScene).code, 0);
   const ImageRgb v = lightshafts::tools::readImage(view);
@@ -155,7 +155,7 @@ TEST_F(ViewCli, MovingFramesUseTheInteractiveBudget) {
 TEST_F(ViewCli, MovingFramesAreDrawnAtTheMovingScale) {
   LIGHTSHAFTS_SKIP_WITHOUT_XVFB();
   const std::string moving = path("moving.png"), half = path("half.png");
-  const std::string budget = " --frames 3 --exposure 0.01 --moving-resolution 0 --moving-lod-pixels 0 --moving-scale 0.5";
+  const std::string budget = " --frames 3 --exposure 0.01 --moving-resolution 0 --moving-lod-pixels 0 --moving-lod-attenuation 0 --moving-scale 0.5";
   LIGHTSHAFTS_VIEW_OR_SKIP(m, "--screenshot " + moving + " --time-step 0" + budget + kScene);
   EXPECT_NE(m.out.find("(moving budget), drawn at 80x60"), std::string::npos) << m.out;
   LIGHTSHAFTS_VIEW_OR_SKIP(f, "--paused --screenshot " + path("still.png") + budget + kScene);

@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
                  "While anything moves (camera, sun, water, waves): the level of detail's budget in pixels (render.lod_pixels; "
                  "at least the scene's; default 96)")
       ->check(CLI::Range(0.0, 1e4));
+  app.add_option("--moving-lod-attenuation", vo.movingLodAttenuation,
+                 "While anything moves: the level of detail's growth with the light's attenuation (render.lod_attenuation; at least "
+                 "the scene's; default 1)")
+      ->check(CLI::Range(0.0, 10.0));
   app.add_option("--moving-resolution", vo.movingResolution,
                  "While anything moves: at most this many surface grid vertices per side (0 = the scene's; default 64)")
       ->check(CLI::Range(0u, 4096u));

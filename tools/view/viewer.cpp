@@ -490,6 +490,7 @@ Scene Viewer::drawnScene() const {
   s.camera.width = e.width;
   s.camera.height = e.height;
   s.render.lodPixels = std::max(s.render.lodPixels, opt_.movingLodPixels);
+  s.render.lodAttenuation = std::max(s.render.lodAttenuation, opt_.movingLodAttenuation);
   if (opt_.movingResolution > 0) s.surface.resolution = std::min(s.surface.resolution, std::max(opt_.movingResolution, 2u));
   return s;
 }
@@ -556,10 +557,10 @@ void Viewer::updateTitle() {
   const PassTimes& g = lastStats_.gpu;
   const Scene drawn = drawnScene();
   std::snprintf(buf, sizeof buf,
-                "lightshafts-view | %ux%u grid %u | %s budget: lod %.0f px | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, "
+                "lightshafts-view | %ux%u grid %u | %s budget: lod %.0f px, attenuation %.2g | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, "
                 "composite %.1f%s | t %.2f s%s | sun %.0f/%.0f | turbidity %.2f | g %.2f | exposure %s%.3g | %s",
                 drawn.camera.width, drawn.camera.height, drawn.surface.resolution, drawnMoving_ ? "moving" : "full",
-                drawn.render.lodPixels, g.frame, g.surface, g.decomposition, g.raster,
+                drawn.render.lodPixels, drawn.render.lodAttenuation, g.frame, g.surface, g.decomposition, g.raster,
                 g.composite, lastStats_.overflow ? " (overflow)" : "", lastStatsTime_, paused_ ? " (paused)" : "", scene_.sun.zenithDeg,
                 scene_.sun.azimuthDeg, turbidity_, scene_.water.g, manualExposure_ > 0 ? "" : "auto ", exposure(),
                 camera_.mode() == ViewCamera::Mode::Fly ? "fly" : "orbit");

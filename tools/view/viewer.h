@@ -21,11 +21,13 @@ struct ViewerOptions {
   double scale = 1;            // render size / window size, (0, 1]
   double timeStep = 1.0 / 30;  // [s] of wave time per frame in scripted runs (--frames)
   // The interactive budget: while the camera, the sun, the water or the waves move, frames are
-  // drawn with the level of detail at movingLodPixels (at least the scene's render.lod_pixels) on
-  // a grid of at most movingResolution vertices per side, at movingScale x the render size; the
+  // drawn with the level of detail at movingLodPixels (at least the scene's render.lod_pixels) and
+  // movingLodAttenuation (at least the scene's render.lod_attenuation) on a grid of at most
+  // movingResolution vertices per side, at movingScale x the render size; the
   // first frame after everything stops is drawn with the scene's own, at the render size
   // (docs/viewer.md).
   double movingLodPixels = 96;
+  double movingLodAttenuation = 1;
   uint32_t movingResolution = 64;  // 0: the scene's grid while moving too
   double movingScale = 0.5;        // (0, 1]: 1 keeps the render size while moving
 };
