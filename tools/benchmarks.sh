@@ -48,6 +48,8 @@ for step in $steps; do
       --title "Error against frame time (240 × 180, reference on a 256² grid)"
     plot pareto docs/data/bench-lod.json docs/images/bench-lod-pareto.png --against first \
       --title "Level of detail of waves: error against full detail and frame time (320 × 240; labels: lod_pixels)"
+    plot pareto docs/data/bench-lod-attenuation.json docs/images/bench-lod-attenuation-pareto.png --against first \
+      --title "Paper frame (256², 640 × 480): lod_pixels × lod_attenuation"
     plot paper-table docs/data/paper-table.tsv docs/images/paper-table.png \
       --title "The conventional method (K slabs) against the proposed method (default scene, 256² grid)" ;;
   *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, batches, figures)" >&2; exit 2 ;;

@@ -74,6 +74,8 @@ TEST_F(PlotScript, DrawsEveryDocsFigureFromItsData) {
       {"scaling", "bench-grid.json", "bench-grid-scaling.png"},
       {"scaling", "bench-size.json", "bench-size-scaling.png"},
       {"pareto", "bench-pareto.json", "bench-pareto.png"},
+      {"pareto", "bench-lod.json", "bench-lod-pareto.png"},
+      {"pareto", "bench-lod-attenuation.json", "bench-lod-attenuation-pareto.png"},
       {"paper-table", "paper-table.tsv", "paper-table.png"},
   };
   for (const auto& [kind, data, png] : figures) {
