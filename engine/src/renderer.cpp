@@ -321,8 +321,8 @@ static Scene drawnScene(const Scene& s) {
   if (!flat || s.render.levelOfDetail != LevelOfDetail::Auto || s.render.method != Method::Proposed ||
       s.render.decomposition != Decomposition::Volumes)
     return drawn;
-  double cMax = 0.0;
-  for (int k = 0; k < 3; ++k) cMax = std::max(cMax, s.water.absorption[k] + s.water.scattering[k]);
+  const Rgb c = s.water.extinction();
+  const double cMax = std::max({c[0], c[1], c[2]});
   const double cells = cMax > 0.0 ? std::ceil(s.surface.size * cMax / kLodMaxCellExtinctionLengths) : 1.0;
   drawn.surface.resolution = uint32_t(std::min<double>(s.surface.resolution, std::max(2.0, cells + 1.0)));
   return drawn;

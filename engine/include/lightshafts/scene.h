@@ -55,6 +55,7 @@ struct Water {
   PhaseModel phase = PhaseModel::HenyeyGreenstein;
   double g = 0.9;                          // HG asymmetry, (-1, 1)
   Rgb ambient{0.0, 0.0, 0.0};              // radiance A; in-scatter source is b * A
+  Rgb extinction() const { return {absorption[0] + scattering[0], absorption[1] + scattering[1], absorption[2] + scattering[2]}; }  // c = a + b
 };
 
 struct Wave {

@@ -38,8 +38,7 @@ gpu::FrameUniforms makeFrameUniforms(const Scene& scene, uint32_t width, uint32_
   u.sunRadiusInWater = float(model.sunRadiusInWater());
   u.sunIrradiance = v3(scene.sun.irradiance);
   u.ior = float(scene.water.ior);
-  Rgb c;
-  for (int k = 0; k < 3; ++k) c[k] = scene.water.absorption[k] + scene.water.scattering[k];
+  const Rgb c = scene.water.extinction();
   u.extinction = v3(c);
   u.minExtinction = float(std::min({c[0], c[1], c[2]}));
   u.scattering = v3(scene.water.scattering);

@@ -34,9 +34,8 @@ lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
   in.pixelsPerRadian = std::max(double(height), kLodMinLines) / (2.0 * std::tan(0.5 * scene.camera.fovYDeg * kPi / 180.0));
   const bool receivers = scene.floor || !scene.objects.empty();
   in.maxCellPixels = receivers ? std::min(scene.render.lodPixels, kFloorLodPixels) : scene.render.lodPixels;
-  double extinction = 1e30;
-  for (int c = 0; c < 3; ++c) extinction = std::min(extinction, scene.water.absorption[c] + scene.water.scattering[c]);
-  in.attenuation = scene.render.lodAttenuation * extinction;
+  const Rgb c = scene.water.extinction();
+  in.attenuation = scene.render.lodAttenuation * std::min({c[0], c[1], c[2]});
   return in;
 }
 

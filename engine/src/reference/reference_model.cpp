@@ -8,7 +8,7 @@ Optics makeOptics(const Scene& scene) {
   Optics o;
   for (int k = 0; k < 3; ++k) {
     o.b[k] = scene.water.scattering[k];
-    o.c[k] = scene.water.absorption[k] + scene.water.scattering[k];
+    o.c[k] = scene.water.extinction()[k];
     o.eSun[k] = scene.sun.irradiance[k];
   }
   o.cMin = std::min({o.c[0], o.c[1], o.c[2]});
