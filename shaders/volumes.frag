@@ -45,6 +45,7 @@ vec3 gDir;        // the pixel's ray direction (forward . d = 1); points are lam
 bool gAffine;     // all refraction vectors equal (flat water): x(C) is affine
 float gShapeStep; // s-length over which the piece's shape stays affine within shape_tolerance
 vec3 gDpoly;      // cross-section D(s) along the mean beam: gDpoly.x + gDpoly.y s + gDpoly.z s^2
+float gDD;        // dot(gDir, gDir)
 
 vec3 cornerAt(int k, float s) { return gA[k] + s * gT[k]; }
 
@@ -130,8 +131,11 @@ void sideHits(vec3 ai, vec3 ti, vec3 aj, vec3 tj, vec3 ak, vec3 tk, uint face) {
     vec3 perp = cross(gDir, ud);
     float p2 = dot(perp, perp);
     if (!(p2 > 0.0)) continue;  // the ray runs along the ruling
-    float v = dot(uo, cross(gDir, perp)) / p2;
-    float l = dot(uo, cross(ud, perp)) / p2;
+    // v = uo . (d x perp) / p2 and lambda = uo . (ud x perp) / p2, with the triple products
+    // expanded (d x (d x ud) = d (d.ud) - ud (d.d), ud x (d x ud) = d (ud.ud) - ud (ud.d)).
+    float od = dot(uo, gDir), du = dot(gDir, ud), ou = dot(uo, ud), ip = 1.0 / p2;
+    float v = (od * du - ou * gDD) * ip;
+    float l = (od * dot(ud, ud) - ou * du) * ip;
     if (!(v >= -kEdgeTolerance && v <= 1.0 + kEdgeTolerance) || !(l > -kEyeFaceTolerance)) continue;
     l = max(l, 0.0);
     float s = mix(gSLo, gSHi, clamp(v, 0.0, 1.0));
@@ -170,51 +174,83 @@ vec3 gaussSubSegment(float l0, vec3 C0, float l1, vec3 C1) {
   return (l1 - l0) * gRayScale * radiance;
 }
 
-// The segment [la, lb] (exact coordinates at both ends), in as many sub-segments as its light's
-// change needs: the piece's shape (render.shape_tolerance: the rays' spread), and the in-scatter's
-// change (render.focus_tolerance: toward a caustic focus it grows like 1 / D, and the cross-section
-// D along the mean beam tells how far). Where the in-scatter changes by a large factor the nodes
-// are graded so that it changes by the same factor over each sub-segment (1 / G taken as linear
-// along the ray), where uniform nodes would overshoot near the focus. In closed form each
-// sub-segment takes the light as linear times exponential between its exact end values.
-// Most segments need one sub-segment: the interior nodes are a loop that lanes needing none do not
-// enter (LIGHTSHAFTS_RARELY's reason), the last sub-segment is taken by every lane after it.
-vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
+// How many sub-segments the segment needs: the piece's shape (render.shape_tolerance: the rays'
+// spread) and the in-scatter's change (render.focus_tolerance: toward a caustic focus it grows like
+// 1 / D, and the cross-section D along the mean beam tells how far), from the in-scatter G and the
+// cross-section D at both ends and the s-length ds between them. `graded`: space the nodes so that
+// G changes by the same factor over each sub-segment (1 / G taken as linear along the ray), where
+// uniform nodes would overshoot near the focus.
+uint subSegments(float Ga, float Gb, float Da, float Db, float ds, out bool graded) {
+  float rG = Gb / Ga, rD = Db / Da;
+  float logChange = log(max(max(rG, 1.0 / rG), max(rD, 1.0 / rD)));  // max(|log rG|, |log rD|)
+  float focusPieces = logChange / log(1.0 + pT2.w);
+  float pieces = max(ds / gShapeStep, focusPieces);
+  graded = focusPieces > 1.0 && abs(Gb - Ga) > 1e-6 * max(Ga, Gb);
+  return uint(clamp(ceil(pieces), 1.0, float(kMaxSubSegments)));
+}
+
+// The node f in [0, 1] of sub-segment boundary k of m (Gk: the in-scatter there if graded).
+float subSegmentNode(uint k, uint m, bool graded, float Ga, float Gb, float Gk) {
+  return graded ? clamp((1.0 / Gk - 1.0 / Ga) / (1.0 / Gb - 1.0 / Ga), 0.0, 1.0) : float(k) / float(m);
+}
+
+// render.quadrature gauss2 / gauss4: the same sub-segments, each by Gauss-Legendre.
+vec3 integrateSegmentGauss(float la, vec3 Ca, float lb, vec3 Cb) {
   vec3 ga, aa, gb, ab;
   lightAt(Ca, la, ga, aa);
   lightAt(Cb, lb, gb, ab);
   float Ga = max(ga.g, 1e-30), Gb = max(gb.g, 1e-30);
   float Da = min(crossSectionAt(Ca.z), 1e30), Db = min(crossSectionAt(Cb.z), 1e30);
-  float logChange = max(abs(log(Gb / Ga)), abs(log(Db / Da)));
-  float focusPieces = logChange / log(1.0 + pT2.w);
-  float pieces = max(abs(Cb.z - Ca.z) / gShapeStep, focusPieces);
-  uint m = uint(clamp(ceil(pieces), 1.0, float(kMaxSubSegments)));
-  bool graded = focusPieces > 1.0 && abs(Gb - Ga) > 1e-6 * max(Ga, Gb);
+  bool graded;
+  uint m = subSegments(Ga, Gb, Da, Db, abs(Cb.z - Ca.z), graded);
   vec3 radiance = vec3(0.0);
   float l0 = la;
-  vec3 C0 = Ca, g0 = ga, a0 = aa;
+  vec3 C0 = Ca;
   float Gk = Ga, ratio = 1.0;
   for (uint k = 1u; k < m; ++k) {
     if (k == 1u) ratio = pow(Gb / Ga, 1.0 / float(m));
     Gk *= ratio;
-    float f = graded ? clamp((1.0 / Gk - 1.0 / Ga) / (1.0 / Gb - 1.0 / Ga), 0.0, 1.0) : float(k) / float(m);
+    float f = subSegmentNode(k, m, graded, Ga, Gb, Gk);
     float l1 = mix(la, lb, f);
     vec3 C1 = coordsOnRay(l1, mix(Ca, Cb, f));
-    if (kQuadrature == 0u) {
-      vec3 g1, a1;
-      lightAt(C1, l1, g1, a1);
-      radiance += (l1 - l0) * gRayScale * linearExpIntegral(g0, g1, a0, a1);
-      g0 = g1;
-      a0 = a1;
-    } else {
-      radiance += gaussSubSegment(l0, C0, l1, C1);
-    }
+    radiance += gaussSubSegment(l0, C0, l1, C1);
     l0 = l1;
     C0 = C1;
   }
-  if (kQuadrature == 0u) radiance += (lb - l0) * gRayScale * linearExpIntegral(g0, gb, a0, ab);
-  else radiance += gaussSubSegment(l0, C0, lb, Cb);
-  return radiance;
+  return radiance + gaussSubSegment(l0, C0, lb, Cb);
+}
+
+// The segment [la, lb] (exact coordinates at both ends), in as many sub-segments as its light's
+// change needs (subSegments). In closed form each sub-segment takes the light as linear times
+// exponential between its exact end values; every channel's in-scatter is gSunScatter times one
+// scalar and its optical depth gExtinction times one path length, so the nodes carry two scalars
+// (lightScalars, linearExpIntegralScalar).
+// Most segments need one sub-segment: the interior nodes are a loop that lanes needing none do not
+// enter (LIGHTSHAFTS_RARELY's reason), the last sub-segment is taken by every lane after it.
+vec3 integrateSegment(float la, vec3 Ca, float lb, vec3 Cb) {
+  if (kQuadrature != 0u) return integrateSegmentGauss(la, Ca, lb, Cb);
+  float qa, La, qb, Lb;
+  lightScalars(Ca, la, qa, La);
+  lightScalars(Cb, lb, qb, Lb);
+  float Ga = max(qa * gSunScatter.g, 1e-30), Gb = max(qb * gSunScatter.g, 1e-30);
+  float Da = min(crossSectionAt(Ca.z), 1e30), Db = min(crossSectionAt(Cb.z), 1e30);
+  bool graded;
+  uint m = subSegments(Ga, Gb, Da, Db, abs(Cb.z - Ca.z), graded);
+  vec3 radiance = vec3(0.0);
+  float l0 = la, q0 = qa, L0 = La;
+  float Gk = Ga, ratio = 1.0;
+  for (uint k = 1u; k < m; ++k) {
+    if (k == 1u) ratio = pow(Gb / Ga, 1.0 / float(m));
+    Gk *= ratio;
+    float f = subSegmentNode(k, m, graded, Ga, Gb, Gk);
+    float l1 = mix(la, lb, f), q1, L1;
+    lightScalars(coordsOnRay(l1, mix(Ca, Cb, f)), l1, q1, L1);
+    radiance += (l1 - l0) * gRayScale * linearExpIntegralScalar(q0, q1, L0, L1);
+    l0 = l1;
+    q0 = q1;
+    L0 = L1;
+  }
+  return radiance + (lb - l0) * gRayScale * linearExpIntegralScalar(q0, qb, L0, Lb);
 }
 
 // The light of the segment [la, lb] outside the objects' shadows (each object's shadow along the
@@ -386,6 +422,7 @@ void setUpPiece() {
   gExtinction = pExtinction;
   gHgG = pE1.w;
   gAffine = gT0 == gT1 && gT1 == gT2;
+  gDD = dot(gDir, gDir);
 }
 
 // The ray against the piece's exact faces: its two caps and three bilinear side patches.

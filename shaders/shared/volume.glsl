@@ -74,6 +74,40 @@ void lightAt(vec3 C, float lambda, out vec3 G, out vec3 a) {
   a = gExtinction * (path + lambda * gRayScale);
 }
 
+// lightAt's two scalars: G = gSunScatter q and a = gExtinction L (every channel shares the beam's
+// irradiance, the phase and the optical path; only the medium's coefficients differ).
+void lightScalars(vec3 C, float lambda, out float q, out float L) {
+  vec3 th;
+  float irradiance, path;
+  beamAt(C, th, irradiance, path);
+  q = phaseFunction(-dot(th, gView), kPhase, gHgG) * irradiance;
+  L = path + lambda * gRayScale;
+}
+
+// linearExpIntegral for G = gSunScatter q, a = gExtinction L: integral_0^1 of the light linear in
+// q and in L between the ends. The sign of L1 - L0 is every channel's, so the segment is reversed
+// once; the weight's scalar part, q, is folded into the exponent (exp(log(q S) - a), S the largest
+// channel of gSunScatter) so that nothing underflows that the product does not.
+vec3 linearExpIntegralScalar(float q0, float q1, float L0, float L1) {
+  if (L1 < L0) {
+    float t = q0; q0 = q1; q1 = t;
+    t = L0; L0 = L1; L1 = t;
+  }
+  float qm = max(q0, q1), sMax = max(max(gSunScatter.r, gSunScatter.g), gSunScatter.b);
+  if (!(qm > 0.0) || !(sMax > 0.0)) return vec3(0.0);
+  vec3 x = gExtinction * (L1 - L0);
+  vec3 e = exp(-x), ix = 1.0 / x;
+  vec3 phi, psi;
+  for (int c = 0; c < 3; ++c) {
+    float xc = x[c];
+    phi[c] = xc < 1e-3 ? 1.0 - xc * (0.5 - xc * (1.0 / 6.0 - xc / 24.0)) : (1.0 - e[c]) * ix[c];
+    psi[c] = xc < 1e-2 ? 0.5 - xc * (1.0 / 3.0 - xc * (1.0 / 8.0 - xc / 30.0)) : (1.0 - (1.0 + xc) * e[c]) * (ix[c] * ix[c]);
+  }
+  float iq = 1.0 / qm;
+  vec3 w = (q0 * iq) * (phi - psi) + (q1 * iq) * psi;
+  return (gSunScatter / sMax) * w * exp(log(qm * sMax) - gExtinction * L0);
+}
+
 // A receiver (the floor, or object `id`; kNoObject for the floor) where the view ray ends on it at
 // parameter lambda, inside this volume at C, with outward normal n: its Lambertian radiance from
 // this beam, (albedo / pi) E_perp max(0, -n.t) unless another object shadows the point along the
