@@ -124,8 +124,13 @@ void sideHits(vec3 ai, vec3 ti, vec3 aj, vec3 tj, vec3 ak, vec3 tk, uint face) {
   if (disc < 0.0) return;
   float q = -0.5 * (b + (b >= 0.0 ? 1.0 : -1.0) * sqrt(disc));
   if (q == 0.0) return;  // the ray lies in a planar face: it grazes the piece
-  for (int r = 0; r < 2; ++r) {
-    float u = r == 0 ? q / a : c / q;  // q / a is +-inf or NaN for a planar face: rejected below
+  // The rulings the ray meets: u = q / a (+-inf or NaN for a planar face) and c / q. Most rays meet
+  // a face at most once within it; the hit's code runs a second time only where a lane needs both
+  // (a loop's body runs as long as any lane does; both in one loop of two cost 1.04-1.06x).
+  float uA = q / a, uB = c / q;
+  bool inA = uA >= -kEdgeTolerance && uA <= 1.0 + kEdgeTolerance, inB = uB >= -kEdgeTolerance && uB <= 1.0 + kEdgeTolerance;
+  for (int r = 0; r < (inA && inB ? 2 : 1); ++r) {
+    float u = r == 0 && inA ? uA : uB;
     if (!(u >= -kEdgeTolerance && u <= 1.0 + kEdgeTolerance)) continue;
     vec3 uo = mix(p00, p10, u), ud = mix(p01, p11, u) - uo;
     vec3 perp = cross(gDir, ud);

@@ -115,6 +115,26 @@ TEST(SurfaceLod, AttenuationCoarsensOnlyWhereTheLightIsDim) {
   EXPECT_LT(lod::buildGridLod(dim).volumes.size(), lod::buildGridLod(plain).volumes.size() / 2);
 }
 
+// The light straight above a deep eye has run no farther to reach it than the light at the eye's
+// depth has run from the surface: however far away, it is not dimmer, and keeps its detail. And an
+// eye above the water sees the brightest light, just below the surface, through no water at all.
+TEST(SurfaceLod, AttenuationCountsTheLightsPathNotTheDistance) {
+  lod::GridLodInput deep = view(257, 16.0);
+  deep.eye = {0.0, 0.0, -30.0};
+  deep.refraction = {0.0, 0.0, -1.0};
+  lod::GridLodInput dim = deep;
+  dim.attenuation = 0.22;
+  const std::vector<uint8_t> a = lod::gridLodLevels(deep), b = lod::gridLodLevels(dim);
+  const uint32_t cells = 256;
+  EXPECT_EQ(b[128 * cells + 128], a[128 * cells + 128]);  // 30 m away, straight above the eye
+  EXPECT_GT(b[0], a[0]);                                   // the corner: 40 m away, 10 m beyond the eye's depth
+  lod::GridLodInput above = view(257, 16.0);
+  above.eye = {-18.0, -18.0, 2.0};
+  lod::GridLodInput aboveDim = above;
+  aboveDim.attenuation = 0.22;
+  EXPECT_EQ(lod::gridLodLevels(aboveDim), lod::gridLodLevels(above));
+}
+
 TEST(SurfaceLod, NothingCoarsensWithoutABudgetOrCloseUp) {
   EXPECT_TRUE(lod::buildGridLod(view(129, 0.0)).empty());
   EXPECT_FALSE(lod::buildGridLod(view(129, 16.0)).empty());

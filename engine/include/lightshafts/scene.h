@@ -138,9 +138,11 @@ struct Render {
   // the light below it, projects to at most this many pixels (a restricted quadtree, fanned at
   // T-vertices, flux-conserving; docs/architecture.md). 0 draws every cell of the grid.
   double lodPixels = 16.0;
-  // The budget's growth with the light's attenuation toward the eye (0: none): a block whose light
-  // lies at least d from the eye reaches it at most e^{-c d} as bright (c: the least extinction
-  // coefficient), and may project to lodPixels x e^{min(lodAttenuation c d, 4)} pixels.
+  // The budget's growth with the light's attenuation toward the eye (0: none): the light below a
+  // block reaches the eye at most e^{-c d} as bright as the light at the eye's depth (c: the least
+  // extinction coefficient; d: the distance from the eye to the block's surface less the eye's
+  // depth over |t_z|, 0 for an eye above the water), and the block may project to
+  // lodPixels x e^{min(lodAttenuation c d, 4)} pixels.
   double lodAttenuation = 0.0;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
   // Volumes: a piece that folds (between one corner ray's focus and another's) sums its light over

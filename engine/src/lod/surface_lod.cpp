@@ -60,11 +60,28 @@ class LevelMap {
     return d;
   }
 
+  // The light's excess path d: the light of the block's column reaches the eye at most e^{-c d} as
+  // bright as the light at the eye's own depth. A point y on a beam from the surface point p has run
+  // s = |y - p| in the water, and |y - e| >= |p - e| - s, so its light, e^{-c (s + |y - e|)}
+  // relative to e^{-c s_e} at the eye's depth (s_e = depth / |t_z|, flat water's beam), is at most
+  // e^{-c (|p - e| - s_e)}: d = min over the block's surface points (within the waves' height) of
+  // |p - e|, less s_e. The light just below the surface is brightest: an eye above the water sees it
+  // through as little water as it likes (d = 0).
+  double excessPath(uint32_t i0, uint32_t j0, uint32_t s) const {
+    if (in_.eye[2] > -in_.maxWaveHeight) return 0.0;
+    const double x0 = in_.centerX - 0.5 * in_.size + i0 * step_, x1 = x0 + s * step_;
+    const double y0 = in_.centerY - 0.5 * in_.size + j0 * step_, y1 = y0 + s * step_;
+    const double dx = std::max({x0 - in_.eye[0], 0.0, in_.eye[0] - x1}), dy = std::max({y0 - in_.eye[1], 0.0, in_.eye[1] - y1});
+    const double dz = -in_.maxWaveHeight - in_.eye[2];
+    return std::max(std::sqrt(dx * dx + dy * dy + dz * dz) - (-in_.eye[2]) / tz_, 0.0);
+  }
+
   void split(uint32_t i0, uint32_t j0, uint32_t s) {
     if (i0 >= cells_ || j0 >= cells_) return;
     const bool inside = i0 + s <= cells_ && j0 + s <= cells_;
     const double d = inside ? distance(i0, j0, s) : 0.0;
-    const double budget = in_.maxCellPixels * std::exp(std::min(in_.attenuation * d, kMaxLodGrowth));
+    const double excess = inside && in_.attenuation > 0.0 ? excessPath(i0, j0, s) : 0.0;
+    const double budget = in_.maxCellPixels * std::exp(std::min(in_.attenuation * excess, kMaxLodGrowth));
     if (s == 1 || (inside && s * step_ * in_.pixelsPerRadian <= budget * d)) {
       fill(i0, j0, s, uint8_t(std::countr_zero(s)));
       return;

@@ -5,8 +5,10 @@
 // - A block of 2^L x 2^L cells becomes one coarse cell where its side, seen from the nearest point
 //   of the block's column of light (the footprint swept down along flat water's refraction vector,
 //   widened by the waves' height), projects to at most `maxCellPixels` pixels, times
-//   e^{min(attenuation d, kMaxLodGrowth)} at that point's distance d (render.lod_attenuation: its
-//   light reaches the eye at most e^{-c d} as bright).
+//   e^{min(attenuation d, kMaxLodGrowth)} (render.lod_attenuation), d the excess path of the
+//   block's light: it reaches the eye at most e^{-c d} as bright as the light at the eye's own
+//   depth (d = the distance from the eye to the block's surface, less the eye's depth over |t_z|;
+//   0 for an eye above the water).
 // - Restricted: leaves that share an edge differ by at most one level.
 // - Crack-free: a coarse leaf whose neighbour across an edge is finer is fanned around its centre
 //   vertex, with that edge's midpoint (the neighbour's corner) as a vertex; a leaf without finer
