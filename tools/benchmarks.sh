@@ -2,12 +2,12 @@
 # Reruns every measurement of docs/benchmarks.md with lightshafts-bench and writes the raw results
 # (Google Benchmark JSON + the printed tables) to OUT_DIR, the figures' data to docs/data/ and the
 # figures (tools/plot.py, python3-matplotlib) to docs/images/.
-# Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about 30 minutes on lavapipe with 2 cores)
+# Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about 40 minutes on lavapipe with 2 cores)
 # Single steps: STEPS="paper scaling" tools/benchmarks.sh; STEPS=figures redraws the figures from
 # docs/data without measuring. PYTHON: the python3 with matplotlib (default python3).
 set -euo pipefail
 build=${1:-build}; out=${2:-bench-results}
-steps=${STEPS:-"paper scaling pareto lod lodpaper batches figures"}
+steps=${STEPS:-"paper scaling pareto lod lodpaper attenuation batches figures"}
 mkdir -p "$out" "$out/ref-cache"
 b="$build/bin/lightshafts-bench"
 plot() { "${PYTHON:-python3}" tools/plot.py "$@"; }
@@ -28,14 +28,22 @@ for step in $steps; do
       --accuracy --reference-grid 256 --reference-cache "$out/ref-cache" --json "$out/pareto.json" | tee "$out/pareto.txt"
     cp "$out/pareto.json" docs/data/bench-pareto.json ;;
   lod)  # what each simplification costs: the level of detail of waves per scene, against full detail and the reference
-    "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16,32,64 --warmup 1 --reps 2 \
+    "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16,32,64 --lod-attenuation 0 --warmup 1 --reps 2 \
       --crossings --accuracy --reference-cache "$out/ref-cache" --json "$out/lod.json" | tee "$out/lod.txt"
     cp "$out/lod.json" docs/data/bench-lod.json ;;
   lodpaper)  # the paper's frame by level of detail, and the tetrahedra beside it (issue: >= 5x)
-    "$b" --resolution 256 --sweep lod_pixels=0,16,32,64 --warmup 1 --reps 2 --crossings --json "$out/lod-paper.json" \
+    "$b" --resolution 256 --sweep lod_pixels=0,16,32,64 --lod-attenuation 0 --warmup 1 --reps 2 --crossings --json "$out/lod-paper.json" \
       | tee "$out/lod-paper.txt"
-    "$b" --resolution 256 --warmup 1 --reps 2 --compare decomposition=tetrahedra lod_pixels=32 \
+    "$b" --resolution 256 --warmup 1 --reps 2 --compare decomposition=tetrahedra lod_pixels=32,lod_attenuation=0 \
       --json "$out/lod-compare.json" | tee "$out/lod-compare.txt" ;;
+  attenuation)  # the level of detail's attenuation: the paper frame (table, Pareto data) and per scene
+    "$b" --resolution 256 --sweep lod_pixels=0,16,32,48 --sweep lod_attenuation=0,1,2 --warmup 1 --reps 2 --accuracy \
+      --reference-cache "$out/ref-cache" --json "$out/lod-attenuation.json" | tee "$out/lod-attenuation.txt"
+    cp "$out/lod-attenuation.json" docs/data/bench-lod-attenuation.json
+    "$b" --resolution 256 --sweep lod_pixels=0,12,16,20,24 --sweep lod_attenuation=1.25,1.5,1.75 --warmup 1 --reps 2 \
+      --accuracy --reference-cache "$out/ref-cache" | tee "$out/lod-attenuation-fine.txt"
+    "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16 --sweep lod_attenuation=0,1,2 \
+      --warmup 1 --reps 2 --crossings --accuracy --reference-cache "$out/ref-cache" | tee "$out/lod-attenuation-scenes.txt" ;;
   batches)  # the cost of splitting the paper-size frame into more batches (interleaved A/B)
     "$b" --resolution 256 --warmup 1 --reps 3 --compare vertex_budget=128 vertex_budget=32 \
       --json "$out/batches.json" | tee "$out/batches.txt" ;;
@@ -52,6 +60,6 @@ for step in $steps; do
       --title "Paper frame (256², 640 × 480): lod_pixels × lod_attenuation"
     plot paper-table docs/data/paper-table.tsv docs/images/paper-table.png \
       --title "The conventional method (K slabs) against the proposed method (default scene, 256² grid)" ;;
-  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, batches, figures)" >&2; exit 2 ;;
+  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, attenuation, batches, figures)" >&2; exit 2 ;;
   esac
 done

@@ -496,7 +496,7 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
   const bool lodEnabled = waves && scene.render.levelOfDetail == LevelOfDetail::Auto && scene.render.method == Method::Proposed &&
                           scene.render.decomposition == Decomposition::Volumes;
-  const frame::FrameLod lod = lodBuffers->prepare(scene, lodEnabled, frame.slot, frame.color.height, sceneVersion,
+  const frame::FrameLod lod = lodBuffers->prepare(scene, lodEnabled, frame.irradiance != nullptr, frame.slot, frame.color.height, sceneVersion,
                                                   [this](std::shared_ptr<void> p) { retire(std::move(p)); });
   if (lod.replaced) ++version;
   gpu::FrameUniforms u = frame::makeFrameUniforms(scene, frame.color.width, frame.color.height, frame.depth, frame.occluders, capacity);

@@ -4,6 +4,7 @@
 // (tests/unit/surface_lod_test.cpp).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 
 #include "gpu_fixture.h"
@@ -19,6 +20,7 @@ Scene shafts(double lodPixels) {
   s.water.ambient = {0, 0, 0};
   s.sky.radiance = {0, 0, 0};
   s.render.lodPixels = lodPixels;
+  s.render.lodAttenuation = 0.0;  // the pixel budget alone (the attenuation's own test sets it)
   return s;
 }
 
@@ -73,8 +75,8 @@ TEST_F(GpuTest, WaveLevelOfDetailStaysCloseToFullDetail) {
 }
 
 // render.lod_attenuation: the budget grows where the light reaches the eye dimmed (docs/accuracy.md:
-// at the paper frame 1 adds about 1 % against full detail). Measured here at 16 pixels (none of
-// the 8,192 volumes coarsened without it): 1,832 volumes, relative RMSE 0.30 %, means 0.9997.
+// at the paper frame 1 adds 0.7 % against full detail). Measured here at 16 pixels (none of the
+// 8,192 volumes coarsened without it): 3,040 volumes, relative RMSE 0.18 %, means 0.99995.
 TEST_F(GpuTest, WaveLevelOfDetailGrowsWithTheAttenuation) {
   const ImageRgb full = renderGpu(shafts(0.0)).image;
   Scene s = shafts(16.0);
@@ -83,6 +85,7 @@ TEST_F(GpuTest, WaveLevelOfDetailGrowsWithTheAttenuation) {
   const HeadlessContext::Frame lod = renderGpu(s);
   EXPECT_LT(lod.stats.volumes, plain);
   const ErrorStats st = compareImages(lod.image, full, 0.01);
+  std::printf("[ lod attenuation 1 ] %u of %u volumes; against full detail: %s\n", lod.stats.volumes, plain, st.describe().c_str());
   EXPECT_LE(st.relRmse, 0.01) << st.describe();
   EXPECT_NEAR(st.meanA / st.meanB, 1.0, 0.005) << st.describe();
 }

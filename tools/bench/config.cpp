@@ -16,7 +16,7 @@ const std::vector<Knob>& knobs() {
       {"decomposition", "volumes | tetrahedra", "proposed: one hull per volume piece (the paper's) or the 2002 tetrahedra"},
       {"lod", "auto | off", "proposed, volumes: fewer, larger volumes where they give the same light (flat water: cells of 10 extinction lengths), or the whole grid (render.level_of_detail)"},
       {"lod_pixels", "number >= 0", "proposed, volumes, lod auto, waves: coarsen grid blocks that project to at most this many pixels (0: every cell; render.lod_pixels)"},
-      {"lod_attenuation", "number in [0, 10]", "proposed, volumes, lod auto, waves: the pixel budget grows by e^(min(A c d, 4)) for blocks whose light lies d from the eye (render.lod_attenuation)"},
+      {"lod_attenuation", "number in [0, 10]", "proposed, volumes, lod auto, waves: the pixel budget grows by e^(min(A c d, 4)) for blocks whose light runs d farther than the light at the eye's depth (render.lod_attenuation)"},
       {"floor", "off | depth [m]", "the sea floor (scene key floor; the scene's albedo, else 0.6, 0.55, 0.45): view rays end on it, its caustics are drawn"},
       {"objects", "on | off", "the scene's submerged objects (scene key objects), or none: what their shadows and shading cost"},
       {"quadrature", "closed_form | gauss2 | gauss4", "per-fragment integral of the proposed method"},

@@ -28,7 +28,8 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--lod-attenuation", opt.lodAttenuation,
                  "Level of detail of waves: the pixel budget grows with the light's attenuation toward the eye, x e^(min(A c d, 4)) "
-                 "for a block d from the eye (0: none; overrides render.lod_attenuation)")
+                 "for a block whose light runs d farther than the light at the eye's depth (0: none; default 1; overrides "
+                 "render.lod_attenuation)")
       ->check(CLI::Range(0.0, 10.0));
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--moving-lod-attenuation", vo.movingLodAttenuation,
                  "While anything moves: the level of detail's growth with the light's attenuation (render.lod_attenuation; at least "
-                 "the scene's; default 1)")
+                 "the scene's; default 2)")
       ->check(CLI::Range(0.0, 10.0));
   app.add_option("--moving-resolution", vo.movingResolution,
                  "While anything moves: at most this many surface grid vertices per side (0 = the scene's; default 64)")

@@ -27,7 +27,7 @@ struct ViewerOptions {
   // first frame after everything stops is drawn with the scene's own, at the render size
   // (docs/viewer.md).
   double movingLodPixels = 96;
-  double movingLodAttenuation = 1;
+  double movingLodAttenuation = 2;
   uint32_t movingResolution = 64;  // 0: the scene's grid while moving too
   double movingScale = 0.5;        // (0, 1]: 1 keeps the render size while moving
 };

@@ -15,13 +15,13 @@ constexpr VkBufferUsageFlags kUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 // smaller: a thumbnail draws the volumes of the standard frame, so its light is the big image's
 // (a 48 x 32 image of steep waves lost 14 % of its mean at 16 of its own pixels).
 constexpr double kLodMinLines = 480.0;
-// With receivers (a floor, objects) the budget is at most this many pixels: a receiver shows the
+// With receivers (a floor, objects, the host's surfaces through its irradiance output) the budget is at most this many pixels: a receiver shows the
 // refraction field's caustic pattern directly, not averaged along a view ray through hundreds of
 // volumes (the floor-caustics view of docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against
 // full detail, 16 add 17 %; 4 coarsen nothing there).
 constexpr double kFloorLodPixels = 4.0;
 
-lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
+lod::GridLodInput lodInput(const Scene& scene, uint32_t height, bool hostReceives) {
   const SurfaceModel model(scene);
   lod::GridLodInput in;
   in.n = scene.surface.resolution;
@@ -32,10 +32,12 @@ lod::GridLodInput lodInput(const Scene& scene, uint32_t height) {
   in.eye = scene.camera.position;
   in.refraction = refractSunlight({0, 0, 1}, model.toSun(), scene.water.ior).direction;
   in.pixelsPerRadian = std::max(double(height), kLodMinLines) / (2.0 * std::tan(0.5 * scene.camera.fovYDeg * kPi / 180.0));
-  const bool receivers = scene.floor || !scene.objects.empty();
+  const bool receivers = scene.floor || !scene.objects.empty() || hostReceives;
   in.maxCellPixels = receivers ? std::min(scene.render.lodPixels, kFloorLodPixels) : scene.render.lodPixels;
   const Rgb c = scene.water.extinction();
-  in.attenuation = scene.render.lodAttenuation * std::min({c[0], c[1], c[2]});
+  // Receivers show the beams' irradiance itself, caustics at full contrast wherever they lie: their
+  // cap holds at every distance (render.lod_attenuation applies to the shafts alone).
+  in.attenuation = receivers ? 0.0 : scene.render.lodAttenuation * std::min({c[0], c[1], c[2]});
   return in;
 }
 
@@ -62,13 +64,14 @@ SurfaceLodBuffers::SurfaceLodBuffers(const gpu::DeviceRef& dev, uint32_t slots) 
   scale_ = std::make_shared<gpu::Buffer>(dev_, sizeof(float), kUsage, gpu::MemoryKind::DeviceLocal, "lod flux scales");
 }
 
-FrameLod SurfaceLodBuffers::prepare(const Scene& scene, bool enabled, uint32_t slotIndex, uint32_t height, uint64_t sceneVersion,
+FrameLod SurfaceLodBuffers::prepare(const Scene& scene, bool enabled, bool hostReceives, uint32_t slotIndex, uint32_t height,
+                                    uint64_t sceneVersion,
                                     const Retire& retire) {
   FrameLod out;
   const uint32_t n = scene.surface.resolution;
   out.volumes = 2 * (n - 1) * (n - 1);
   if (!enabled) return out;
-  const lod::GridLodInput in = lodInput(scene, height);
+  const lod::GridLodInput in = lodInput(scene, height, hostReceives);
   if (sceneVersion != sceneVersion_ || !sameInput(in, input_)) {
     lod_ = lod::buildGridLod(in);
     input_ = in;

@@ -28,8 +28,10 @@ class SurfaceLodBuffers {
   SurfaceLodBuffers(const gpu::DeviceRef& dev, uint32_t slots);
 
   // This frame's level of detail of `scene` (the drawn grid) seen `height` pixels high; `enabled`:
-  // waves under render.level_of_detail = auto with the volumes decomposition.
-  FrameLod prepare(const Scene& scene, bool enabled, uint32_t slot, uint32_t height, uint64_t sceneVersion, const Retire& retire);
+  // waves under render.level_of_detail = auto with the volumes decomposition; `hostReceives`: the
+  // host takes the beams' irradiance on its own surfaces (FrameInputs::irradiance), a receiver.
+  FrameLod prepare(const Scene& scene, bool enabled, bool hostReceives, uint32_t slot, uint32_t height, uint64_t sceneVersion,
+                   const Retire& retire);
 
   VkBuffer volumes(uint32_t slot) const { return slots_[slot].volumes.handle(); }
   VkBuffer blocks(uint32_t slot) const { return slots_[slot].blocks.handle(); }
