@@ -15,9 +15,9 @@ constexpr VkBufferUsageFlags kUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 // smaller: a thumbnail draws the volumes of the standard frame, so its light is the big image's
 // (a 48 x 32 image of steep waves lost 14 % of its mean at 16 of its own pixels).
 constexpr double kLodMinLines = 480.0;
-// With receivers (a floor, objects, the host's surfaces through its irradiance output) the budget is at most this many pixels: a receiver shows the
-// refraction field's caustic pattern directly, not averaged along a view ray through hundreds of
-// volumes (the floor-caustics view of docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against
+// With receivers (a floor, objects, the host's surfaces through its irradiance output) the budget
+// is at most this many pixels: a receiver shows the refraction field's caustic pattern directly,
+// not averaged along a view ray through hundreds of volumes (the floor-caustics view of docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against
 // full detail, 16 add 17 %; 4 coarsen nothing there).
 constexpr double kFloorLodPixels = 4.0;
 
@@ -65,8 +65,7 @@ SurfaceLodBuffers::SurfaceLodBuffers(const gpu::DeviceRef& dev, uint32_t slots) 
 }
 
 FrameLod SurfaceLodBuffers::prepare(const Scene& scene, bool enabled, bool hostReceives, uint32_t slotIndex, uint32_t height,
-                                    uint64_t sceneVersion,
-                                    const Retire& retire) {
+                                    uint64_t sceneVersion, const Retire& retire) {
   FrameLod out;
   const uint32_t n = scene.surface.resolution;
   out.volumes = 2 * (n - 1) * (n - 1);

@@ -65,8 +65,8 @@ class LevelMap {
   // s = |y - p| in the water, and |y - e| >= |p - e| - s, so its light, e^{-c (s + |y - e|)}
   // relative to e^{-c s_e} at the eye's depth (s_e = depth / |t_z|, flat water's beam), is at most
   // e^{-c (|p - e| - s_e)}: d = min over the block's surface points (within the waves' height) of
-  // |p - e|, less s_e. The light just below the surface is brightest: an eye above the water sees it
-  // through as little water as it likes (d = 0).
+  // |p - e|, less s_e. The light just below the surface is brightest: an eye above the troughs may
+  // see it through as little water as it likes (d = 0).
   double excessPath(uint32_t i0, uint32_t j0, uint32_t s) const {
     if (in_.eye[2] > -in_.maxWaveHeight) return 0.0;
     const double x0 = in_.centerX - 0.5 * in_.size + i0 * step_, x1 = x0 + s * step_;
