@@ -28,13 +28,13 @@ for step in $steps; do
       --accuracy --reference-grid 256 --reference-cache "$out/ref-cache" --json "$out/pareto.json" | tee "$out/pareto.txt"
     cp "$out/pareto.json" docs/data/bench-pareto.json ;;
   lod)  # what each simplification costs: the level of detail of waves per scene, against full detail and the reference
-    "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16,32,64 --lod-attenuation 0 --warmup 1 --reps 2 \
+    "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16,32,64 --warmup 1 --reps 2 \
       --crossings --accuracy --reference-cache "$out/ref-cache" --json "$out/lod.json" | tee "$out/lod.txt"
     cp "$out/lod.json" docs/data/bench-lod.json ;;
   lodpaper)  # the paper's frame by level of detail, and the tetrahedra beside it (issue: >= 5x)
-    "$b" --resolution 256 --sweep lod_pixels=0,16,32,64 --lod-attenuation 0 --warmup 1 --reps 2 --crossings --json "$out/lod-paper.json" \
+    "$b" --resolution 256 --sweep lod_pixels=0,16,32,64 --warmup 1 --reps 2 --crossings --json "$out/lod-paper.json" \
       | tee "$out/lod-paper.txt"
-    "$b" --resolution 256 --warmup 1 --reps 2 --compare decomposition=tetrahedra lod_pixels=32,lod_attenuation=0 \
+    "$b" --resolution 256 --warmup 1 --reps 2 --compare decomposition=tetrahedra lod_pixels=32 \
       --json "$out/lod-compare.json" | tee "$out/lod-compare.txt" ;;
   attenuation)  # the level of detail's attenuation: the paper frame (table, Pareto data) and per scene
     "$b" --resolution 256 --sweep lod_pixels=0,16,32,48 --sweep lod_attenuation=0,1,2 --warmup 1 --reps 2 --accuracy \

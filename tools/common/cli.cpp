@@ -28,7 +28,7 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--lod-attenuation", opt.lodAttenuation,
                  "Level of detail of waves: the pixel budget grows with the light's attenuation toward the eye, x e^(min(A c d, 4)) "
-                 "for a block whose light runs d farther than the light at the eye's depth (0: none; default 1; overrides "
+                 "for a block whose light runs d farther than the light at the eye's depth (0: none, the default; overrides "
                  "render.lod_attenuation)")
       ->check(CLI::Range(0.0, 10.0));
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");

@@ -142,9 +142,10 @@ struct Render {
   // block reaches the eye at most e^{-c d} as bright as the light at the eye's depth (c: the least
   // extinction coefficient; d: the distance from the eye to the block's surface less the eye's
   // depth over |t_z|, 0 for an eye above the water), and the block may project to
-  // lodPixels x e^{min(lodAttenuation c d, 4)} pixels. The default 1 halves the default frame for
-  // 0.4 % against full detail (docs/accuracy.md).
-  double lodAttenuation = 1.0;
+  // lodPixels x e^{min(lodAttenuation c d, 4)} pixels. 1 halves the default frame for 0.4 %
+  // against full detail, but merges the thin shafts of the image's dim half (docs/accuracy.md):
+  // the default keeps them.
+  double lodAttenuation = 0.0;
   bool splitFoci = true;      // split volumes where their cross-section inverts (caustic foci)
   // Volumes: a piece that folds (between one corner ray's focus and another's) sums its light over
   // every preimage of each point of the ray, integrated over s; false: one segment, one preimage.
