@@ -52,10 +52,10 @@ void main() {
   float segment = (lout - lin) * gRayScale;
   vec3 radiance = vec3(0.0);
   if (kQuadrature == 0u) {
-    vec3 g0, a0, g1, a1;
-    lightAt(cin, lin, g0, a0);
-    lightAt(cout, lout, g1, a1);
-    radiance = segment * linearExpIntegral(g0, g1, a0, a1);
+    float q0, L0, q1, L1;
+    lightScalars(cin, lin, q0, L0);
+    lightScalars(cout, lout, q1, L1);
+    radiance = segment * linearExpIntegralScalar(q0, q1, L0, L1);
   } else {
     // Gauss-Legendre on [0, 1]
     float nodes[4], weights[4];

@@ -89,25 +89,6 @@ float psi1(float x) {
   return (1.0 - (1.0 + x) * exp(-x)) / (x * x);
 }
 
-// integral_0^1 (g0 (1-u) + g1 u) e^{-(a0 + (a1-a0) u)} du, per channel, for g >= 0, a >= 0.
-// The smaller exponent is factored out so nothing overflows; the weight is folded into the
-// exponent (exp(log g - a)) so that g e^{-a} does not underflow in one factor alone.
-vec3 linearExpIntegral(vec3 g0, vec3 g1, vec3 a0, vec3 a1) {
-  vec3 result;
-  for (int c = 0; c < 3; ++c) {
-    float ga = g0[c], gb = g1[c], aa = a0[c], ab = a1[c];
-    if (ab < aa) {  // reverse the segment: the integral is symmetric under u -> 1 - u
-      float t = ga; ga = gb; gb = t;
-      t = aa; aa = ab; ab = t;
-    }
-    float x = ab - aa;
-    float p1 = psi1(x), p0 = phi0(x) - p1;
-    float w = ga * p0 + gb * p1;
-    result[c] = w > 0.0 ? exp(log(w) - aa) : 0.0;
-  }
-  return result;
-}
-
 // View ray direction through a pixel position (gl_FragCoord.xy), with f.d = 1 (unnormalised).
 vec3 pixelRay(vec2 fragCoord) {
   float qx = (2.0 * fragCoord.x * frame.invViewport.x - 1.0) * frame.tanHalfFovX;

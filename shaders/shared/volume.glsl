@@ -84,8 +84,8 @@ void lightScalars(vec3 C, float lambda, out float q, out float L) {
   L = path + lambda * gRayScale;
 }
 
-// linearExpIntegral for G = gSunScatter q, a = gExtinction L: integral_0^1 of the light linear in
-// q and in L between the ends. The sign of L1 - L0 is every channel's, so the segment is reversed
+// integral_0^1 (G0 (1-u) + G1 u) e^{-(a0 + (a1-a0) u)} du, per channel, for G = gSunScatter q and
+// a = gExtinction L: the light linear in q and in L between the ends (phi0, psi1: common.glsl). The sign of L1 - L0 is every channel's, so the segment is reversed
 // once; the weight's scalar part, q, is folded into the exponent (exp(log(q S) - a), S the largest
 // channel of gSunScatter) so that nothing underflows that the product does not.
 vec3 linearExpIntegralScalar(float q0, float q1, float L0, float L1) {
@@ -95,13 +95,10 @@ vec3 linearExpIntegralScalar(float q0, float q1, float L0, float L1) {
   }
   float qm = max(q0, q1), sMax = max(max(gSunScatter.r, gSunScatter.g), gSunScatter.b);
   if (!(qm > 0.0) || !(sMax > 0.0)) return vec3(0.0);
-  vec3 x = gExtinction * (L1 - L0);
-  vec3 e = exp(-x), ix = 1.0 / x;
-  vec3 phi, psi;
+  vec3 x = gExtinction * (L1 - L0), phi, psi;
   for (int c = 0; c < 3; ++c) {
-    float xc = x[c];
-    phi[c] = xc < 1e-3 ? 1.0 - xc * (0.5 - xc * (1.0 / 6.0 - xc / 24.0)) : (1.0 - e[c]) * ix[c];
-    psi[c] = xc < 1e-2 ? 0.5 - xc * (1.0 / 3.0 - xc * (1.0 / 8.0 - xc / 30.0)) : (1.0 - (1.0 + xc) * e[c]) * (ix[c] * ix[c]);
+    phi[c] = phi0(x[c]);
+    psi[c] = psi1(x[c]);
   }
   float iq = 1.0 / qm;
   vec3 w = (q0 * iq) * (phi - psi) + (q1 * iq) * psi;

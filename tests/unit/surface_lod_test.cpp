@@ -101,8 +101,9 @@ TEST(SurfaceLod, FinerNearTheEyeCoarserFarAway) {
 }
 
 // render.lod_attenuation only lets blocks grow: every cell's leaf is at least as coarse as without
-// it, and the light 40 m away (e^{-0.22 x 40} of its brightness reaching the eye) much coarser, while
-// next to the eye, where the growth is e^0, the cells stay single.
+// it, and the far corner's (about 53 m from the eye 3 m down: its light runs some 50 m farther than
+// the light at the eye's depth) much coarser, while next to the eye, where the growth is e^0, the
+// cells stay single.
 TEST(SurfaceLod, AttenuationCoarsensOnlyWhereTheLightIsDim) {
   const lod::GridLodInput plain = view(257, 16.0);
   lod::GridLodInput dim = plain;

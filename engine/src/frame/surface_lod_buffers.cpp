@@ -17,8 +17,8 @@ constexpr VkBufferUsageFlags kUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr double kLodMinLines = 480.0;
 // With receivers (a floor, objects, the host's surfaces through its irradiance output) the budget
 // is at most this many pixels: a receiver shows the refraction field's caustic pattern directly,
-// not averaged along a view ray through hundreds of volumes (the floor-caustics view of docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against
-// full detail, 16 add 17 %; 4 coarsen nothing there).
+// not averaged along a view ray through hundreds of volumes (the floor-caustics view of
+// docs/accuracy.md: 8 pixels add 1.0 % relative RMSE against full detail, 16 add 17 %; 4 coarsen nothing there).
 constexpr double kFloorLodPixels = 4.0;
 
 lod::GridLodInput lodInput(const Scene& scene, uint32_t height, bool hostReceives) {

@@ -49,12 +49,20 @@ class LevelMap {
   }
 
  private:
+  // The horizontal offset (dx, dy >= 0) from the point (px, py) to block [i0, i0+s) x [j0, j0+s)'s
+  // footprint on z = 0, widened by `margin` on every side.
+  void footprintOffset(uint32_t i0, uint32_t j0, uint32_t s, double margin, double px, double py, double& dx, double& dy) const {
+    const double x0 = in_.centerX - 0.5 * in_.size + i0 * step_ - margin, x1 = x0 + s * step_ + 2 * margin;
+    const double y0 = in_.centerY - 0.5 * in_.size + j0 * step_ - margin, y1 = y0 + s * step_ + 2 * margin;
+    dx = std::max({x0 - px, 0.0, px - x1});
+    dy = std::max({y0 - py, 0.0, py - y1});
+  }
+
   // A lower bound on the distance from the eye to the light below block [i0, i0+s) x [j0, j0+s):
   // its footprint swept down along t (|e - (p + s t)| >= |e0 - p| |t_z| for horizontal e0 - p).
   double distance(uint32_t i0, uint32_t j0, uint32_t s) const {
-    const double x0 = in_.centerX - 0.5 * in_.size + i0 * step_ - margin_, x1 = x0 + s * step_ + 2 * margin_;
-    const double y0 = in_.centerY - 0.5 * in_.size + j0 * step_ - margin_, y1 = y0 + s * step_ + 2 * margin_;
-    const double dx = std::max({x0 - eye0x_, 0.0, eye0x_ - x1}), dy = std::max({y0 - eye0y_, 0.0, eye0y_ - y1});
+    double dx, dy;
+    footprintOffset(i0, j0, s, margin_, eye0x_, eye0y_, dx, dy);
     double d = std::hypot(dx, dy) * tz_;
     if (in_.eye[2] > in_.maxWaveHeight) d = std::max(d, in_.eye[2] - in_.maxWaveHeight);  // the eye above the water
     return d;
@@ -69,9 +77,8 @@ class LevelMap {
   // see it through as little water as it likes (d = 0).
   double excessPath(uint32_t i0, uint32_t j0, uint32_t s) const {
     if (in_.eye[2] > -in_.maxWaveHeight) return 0.0;
-    const double x0 = in_.centerX - 0.5 * in_.size + i0 * step_, x1 = x0 + s * step_;
-    const double y0 = in_.centerY - 0.5 * in_.size + j0 * step_, y1 = y0 + s * step_;
-    const double dx = std::max({x0 - in_.eye[0], 0.0, in_.eye[0] - x1}), dy = std::max({y0 - in_.eye[1], 0.0, in_.eye[1] - y1});
+    double dx, dy;
+    footprintOffset(i0, j0, s, 0.0, in_.eye[0], in_.eye[1], dx, dy);
     const double dz = -in_.maxWaveHeight - in_.eye[2];
     return std::max(std::sqrt(dx * dx + dy * dy + dz * dz) - (-in_.eye[2]) / tz_, 0.0);
   }

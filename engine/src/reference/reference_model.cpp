@@ -6,9 +6,10 @@ namespace lightshafts::reference {
 
 Optics makeOptics(const Scene& scene) {
   Optics o;
+  const Rgb c = scene.water.extinction();
   for (int k = 0; k < 3; ++k) {
     o.b[k] = scene.water.scattering[k];
-    o.c[k] = scene.water.extinction()[k];
+    o.c[k] = c[k];
     o.eSun[k] = scene.sun.irradiance[k];
   }
   o.cMin = std::min({o.c[0], o.c[1], o.c[2]});
