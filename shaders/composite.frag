@@ -1,6 +1,8 @@
 #version 460
 // Composite pass: ambient in-scatter along the whole view ray and the surface term (sky through
 // Snell's window, total internal reflection outside it), added to the shafts (docs/conventions.md).
+// At render.shafts_row_step k > 1 the shafts were drawn at every k-th row only (their own target,
+// kBindingShaftRows): this pass adds them too, linear between the two nearest drawn rows.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "depth.glsl"
@@ -10,6 +12,8 @@ layout(constant_id = kSpecHasSky) const bool kHasSurfaceTerm = true;
 layout(constant_id = kSpecHasAmbient) const bool kHasAmbient = true;
 // The scene's waves, when at most kMaxHeldWaves (0: read from the frame block at every step).
 layout(constant_id = kSpecWaveCount) const uint kWaveCount = 0u;
+layout(constant_id = kSpecShaftRows) const bool kShaftRows = false;
+layout(set = 0, binding = kBindingShaftRows) uniform sampler2D shaftRows;
 const uint kWaveSlots = kWaveCount > 0u ? kWaveCount : 1u;
 vec4 gWaves[kWaveSlots];  // (k cos direction, k sin direction, amplitude, phase), set once per pixel
 
@@ -70,7 +74,24 @@ float surfaceHit(vec3 e, vec3 v, float maxL) {
   return -1.0;
 }
 
+// The shafts at this pixel from the rows drawn: row i of shaftRows holds the pixel row whose centre
+// is at y = (i + 1/2) k (volumes.vert maps the rows so), and rows above the first and below the
+// last take its value.
+vec3 interpolatedShafts() {
+  float k = float(frame.shaftsRowStep);
+  int rows = textureSize(shaftRows, 0).y;
+  float fy = clamp(gl_FragCoord.y / k - 0.5, 0.0, float(rows - 1));
+  int i0 = int(floor(fy)), x = int(gl_FragCoord.x);
+  int i1 = min(i0 + 1, rows - 1);
+  float w = fy - float(i0);
+  return mix(texelFetch(shaftRows, ivec2(x, i0), 0).rgb, texelFetch(shaftRows, ivec2(x, i1), 0).rgb, w);
+}
+
 void main() {
+  if (!kHasAmbient && !kHasSurfaceTerm) {  // only the shafts' rows to add
+    outColor = vec4(interpolatedShafts(), 0.0);
+    return;
+  }
   holdWaves();
   vec3 d = pixelRay(gl_FragCoord.xy);
   vec3 v = normalize(d);
@@ -107,5 +128,6 @@ void main() {
     vec3 iq = T * ior * ior * frame.sky + (1.0 - T) * deep;
     radiance += iq * exp(-c * L);
   }
+  if (kShaftRows) radiance += interpolatedShafts();
   outColor = vec4(radiance, 0.0);
 }

@@ -37,7 +37,7 @@ void main() {
   pT2 = vec4(gT2, frame.focusTolerance);
   pE1 = vec4(gE1, gHgG);
   pE2 = vec4(gE2, frame.maxDistance);
-  pF = vec4(gF, frame.invViewport.y);
+  pF = vec4(gF, frame.invViewport.y * float(frame.shaftsRowStep));  // the row step's rows are k frame rows apart
   pDpoly = vec4(dpoly, frame.invViewport.x);
   pForward = vec4(frame.forward, frame.tanHalfFovX);
   pRight = vec4(frame.right, frame.tanHalfFovY);

@@ -77,6 +77,11 @@ struct Renderer::Impl {
     uint64_t sceneVersion = 0;  // Impl::sceneVersion when the slot's last frame was recorded
     uint32_t volumes = 0;       // volumes drawn by the slot's last frame (level of detail)
     std::shared_ptr<gpu::Buffer> occluderTiles;  // kBindingOccluderTiles: the host occluders' tile minima
+    // render.shafts_row_step > 1: the shafts of every rowStep-th row (width x ceil(height / rowStep),
+    // the colour format), which the composite interpolates onto the host's target.
+    std::shared_ptr<gpu::Image> shaftRows;
+    uint32_t shaftRowsWidth = 0, shaftRowsHeight = 0;
+    uint32_t rowStep = 1;  // as recorded
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -131,14 +136,17 @@ struct Renderer::Impl {
   }
   void planBatches(const Slot& slot);
   void ensureVariants(bool depth, bool occluders, bool irradiance);
+  uint32_t rowStepFor(bool depth, bool occluders, bool irradiance) const;
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
   passes::FrameBuffers prepareSlot(const FrameInputs& frame, const frame::HostImages& host);
   void recordPlaceholderLayout(VkCommandBuffer cmd);
   void recordCompute(VkCommandBuffer cmd, const passes::FrameBuffers& fb, bool conventional);
   void recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target, const IrradianceTarget* irradiance,
                      bool conventional);
+  void recordShaftRowsLayout(VkCommandBuffer cmd, const Slot& slot, bool forDrawing) const;
   void recordComposite(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target);
-  void beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance = nullptr) const;
+  void beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance = nullptr,
+                  VkAttachmentLoadOp load = VK_ATTACHMENT_LOAD_OP_LOAD, float viewportHeight = 0.0f) const;
   void orderScopes(VkCommandBuffer cmd) const;
 };
 
@@ -415,10 +423,21 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance)
   cv.surfaceTerm = positive(s.sky.radiance) || cv.ambient;
   cv.depth = depth;
   cv.waves = s.surface.waves.size() <= gpu::kMaxHeldWaves ? uint32_t(s.surface.waves.size()) : 0u;
+  cv.shaftRows = rowStepFor(depth, occluders, irradiance) > 1;
   if (!compositePass || !(compositePass->variant() == cv)) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);
   }
+}
+
+// render.shafts_row_step where the frame allows it: the volumes' fragments, no host depth, occluders
+// or irradiance output (their edges and the host's surfaces are not smooth between rows; the scene's
+// validation refuses a floor and objects), and not while counting crossings (a geometric diagnostic
+// of every pixel).
+uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance) const {
+  const bool volumes = scene.render.method == Method::Proposed && scene.render.decomposition == Decomposition::Volumes;
+  if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || scene.floor || !scene.objects.empty()) return 1;
+  return scene.render.shaftsRowStep;
 }
 
 // A lost device shows in the slot's last queries (the slot is idle by contract, so the read does not
@@ -503,6 +522,18 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   u.lodIndexed = lod.indexed ? 1u : 0u;
   u.lodBlocks = lod.indexed ? lod.blocks : 0u;
   u.volumeCount = lod.volumes;
+  slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr);
+  u.shaftsRowStep = slot.rowStep;
+  if (slot.rowStep > 1) {
+    const uint32_t w = frame.color.width, h = (frame.color.height + slot.rowStep - 1) / slot.rowStep;
+    if (!slot.shaftRows || slot.shaftRowsWidth != w || slot.shaftRowsHeight != h) {
+      retire(std::exchange(slot.shaftRows, std::make_shared<gpu::Image>(dev, w, h, info.colorFormat,
+                                                                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                                                                          VK_IMAGE_ASPECT_COLOR_BIT, "shaft rows")));
+      slot.shaftRowsWidth = w;
+      slot.shaftRowsHeight = h;
+    }
+  }
   std::memcpy(slot.uniforms.mapped(), &u, sizeof(u));
   slot.volumes = lod.volumes;
   passes::FrameResources res;
@@ -527,6 +558,8 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
                           : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   res.occluders = frame.occluders ? VkDescriptorImageInfo{depthSampler.get(), frame.occluders->view, host.occludersReadLayout()}
                                   : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  res.shaftRows = VkDescriptorImageInfo{depthSampler.get(), slot.rowStep > 1 ? slot.shaftRows->view() : dummyDepth.view(),
+                                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   surfacePass->updateBindings(frame.slot, res);
   decomposePass->updateBindings(frame.slot, res);
   shaftsPass->updateBindings(frame.slot, res);
@@ -582,11 +615,15 @@ void Renderer::Impl::recordCompute(VkCommandBuffer cmd, const passes::FrameBuffe
 }
 
 // A rendering scope on the host's colour target (and, for the shafts, its irradiance output).
-void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance) const {
+// `load` CLEAR clears it to 0 first; `viewportHeight` (0: the target's) maps the frame's rows onto
+// fewer (the row step's target).
+void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance,
+                                VkAttachmentLoadOp load, float viewportHeight) const {
   VkRenderingAttachmentInfo color[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}, {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
   color[0].imageView = target.view;
   color[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  color[0].loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+  color[0].loadOp = load;
+  color[0].clearValue.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
   color[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
   color[1] = color[0];
   if (irradiance) color[1].imageView = irradiance->view;
@@ -595,7 +632,7 @@ void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, 
   ri.layerCount = 1;
   ri.colorAttachmentCount = irradiance ? 2 : 1;
   ri.pColorAttachments = color;
-  const VkViewport vp{0, 0, float(target.width), float(target.height), 0, 1};
+  const VkViewport vp{0, 0, float(target.width), viewportHeight > 0.0f ? viewportHeight : float(target.height), 0, 1};
   const VkRect2D sc{{0, 0}, {target.width, target.height}};
   fn.vkCmdBeginRendering(cmd, &ri);
   fn.vkCmdSetViewport(cmd, 0, 1, &vp);
@@ -622,6 +659,17 @@ void Renderer::Impl::orderScopes(VkCommandBuffer cmd) const {
 void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target,
                                    const IrradianceTarget* irradiance, bool conventional) {
   Slot& slot = slots[fb.slot];
+  // At a row step the shafts go to the slot's own target of every rowStep-th row (cleared by the
+  // first batch; its viewport is the frame's, rowStep times shorter), for the composite to sample.
+  const bool rows = slot.rowStep > 1 && !conventional;
+  FrameTarget rowTarget;
+  if (rows) {
+    rowTarget.image = slot.shaftRows->handle();
+    rowTarget.view = slot.shaftRows->view();
+    rowTarget.width = slot.shaftRowsWidth;
+    rowTarget.height = slot.shaftRowsHeight;
+    recordShaftRowsLayout(cmd, slot, true);
+  }
   if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Raster);
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
   for (uint32_t b = 0; b < (conventional ? 1 : batches); ++b) {
@@ -629,21 +677,40 @@ void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffe
       orderScopes(cmd);
       decomposePass->recordEmit(cmd, fb, b, capacity);
     }
-    beginScope(cmd, target, conventional ? nullptr : irradiance);
+    if (rows) beginScope(cmd, rowTarget, nullptr, b == 0 ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD,
+                         float(target.height) / float(slot.rowStep));
+    else beginScope(cmd, target, conventional ? nullptr : irradiance);
     if (conventional) conventionalPass->record(cmd, fb.slot);
     else shaftsPass->record(cmd, fb, b);
     fn.vkCmdEndRendering(cmd);
   }
+  if (rows) recordShaftRowsLayout(cmd, slot, false);
   if (slot.statistics) fn.vkCmdEndQuery(cmd, slot.statistics.get(), 0);
   slot.statisticsRecorded = bool(slot.statistics);
   if (timestamps) timer.end(cmd, fb.slot, gpu::GpuTimer::Raster);
 }
 
+// The row step's target: to a colour attachment before the shafts (its last use, the previous
+// frame's composite in this slot, done: the slot is idle), to sampled after them.
+void Renderer::Impl::recordShaftRowsLayout(VkCommandBuffer cmd, const Slot& slot, bool forDrawing) const {
+  const VkImageMemoryBarrier2 ib =
+      forDrawing ? gpu::imageBarrier(slot.shaftRows->handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0,
+                                     VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                     VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT)
+                 : gpu::imageBarrier(slot.shaftRows->handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                     VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+  gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
+}
+
 // Ambient in-scatter and the surface term, in a scope after the shafts' (specialised away when the
-// scene has neither, and in the crossing-count mode).
+// scene has neither, and in the crossing-count mode); at a row step it also adds the shafts.
 void Renderer::Impl::recordComposite(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target) {
   if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Composite);
-  if (shading != gpu::kShadingCount && (compositePass->variant().ambient || compositePass->variant().surfaceTerm)) {
+  const passes::CompositeVariant& cv = compositePass->variant();
+  if (cv.shaftRows || (shading != gpu::kShadingCount && (cv.ambient || cv.surfaceTerm))) {
     orderScopes(cmd);
     beginScope(cmd, target);
     compositePass->record(cmd, fb);
@@ -723,6 +790,7 @@ Result<FrameStats> Renderer::readStats(uint32_t slotIndex) {
   st.trianglesNeeded = c.trianglesNeeded;
   st.triangleCapacity = slot.capacity;
   st.batches = slot.batches;  // as recorded (the renderer's count may have grown since)
+  st.shaftsRowStep = slot.conventional ? 1 : slot.rowStep;
   st.overflow = c.trianglesNeeded > slot.capacity;
   if (slot.conventional) {  // its counters come from the CPU, not from the counters buffer
     const passes::ConventionalStats& cs = impl_->conventionalPass->stats(slotIndex);

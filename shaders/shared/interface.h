@@ -138,6 +138,9 @@ LIGHTSHAFTS_CONST uint kBindingLodScale = 8;    // float[lodBlocks]: each coarse
 LIGHTSHAFTS_CONST uint kBindingObjectTriangles = 9;  // vec4[3 * triangles]: the meshes' triangles (xyz; scene coordinates)
 LIGHTSHAFTS_CONST uint kBindingOccluders = 10;  // sampler2D of the host's occluder depth in light space (optional)
 LIGHTSHAFTS_CONST uint kBindingOccluderTiles = 11;  // float[tiles]: each kOccluderTile^2 tile's least depth (per slot)
+// sampler2D of the shafts drawn at every render.shafts_row_step-th row (per slot; the composite
+// interpolates them between the rows; the placeholder when every row is drawn).
+LIGHTSHAFTS_CONST uint kBindingShaftRows = 12;
 
 // LodVolumeGpu.block of a volume that is one triangle of a grid cell (its flux needs no scale).
 LIGHTSHAFTS_CONST uint kLodFineVolume = 0xffffffffu;
@@ -165,6 +168,7 @@ LIGHTSHAFTS_CONST uint kSpecHasReceivers = 8;  // volumes.frag: a floor or objec
 LIGHTSHAFTS_CONST uint kSpecHasOccluders = 9;  // volumes.frag: a host occluder depth bound (FrameInputs::occluders)
 LIGHTSHAFTS_CONST uint kSpecRarePieces = 10;   // volumes.vert/.frag: this draw is of the rare pieces (the eye in or on them, folded)
 LIGHTSHAFTS_CONST uint kSpecWaveCount = 11;    // composite.frag: the scene's wave count when at most kMaxHeldWaves, else 0
+LIGHTSHAFTS_CONST uint kSpecShaftRows = 12;    // composite.frag: the shafts were drawn at every shaftsRowStep-th row: add them, interpolated
 // The composite pass holds up to this many waves in registers (their wave vectors computed once per
 // pixel) for its surface search: a storage-buffer read in the fragment stage is a per-lane loop on
 // lavapipe, and the search evaluates the height field up to 120 times per pixel.
@@ -196,7 +200,7 @@ struct FrameUniforms {
   float shapeTolerance; float focusTolerance;   float depthA;         float depthB;  // render.*_tolerance; host depth d -> view depth z = depthB / (d - depthA)
   // Level of detail of waves (engine/src/lod/surface_lod.h): 1 = volume v's corners are
   // LodVolumeGpu[v] (volumeCount of them), 0 = the grid's two triangles per cell; coarse blocks.
-  uint lodIndexed;     uint lodBlocks;          uint foldPreimages;   uint lodPad1;  // (above); render.fold_preimages 0/1
+  uint lodIndexed;     uint lodBlocks;          uint foldPreimages;   uint shaftsRowStep;  // (above); render.fold_preimages 0/1; the row step the shafts are drawn at (1: every row)
   vec3 floorAlbedo;    float floorDepth;        // the floor z = -floorDepth (0: none) and its albedo (rgb)
   uint objectCount;    uint objectPad0;         uint objectPad1;      uint objectPad2;  // scene.objects (<= kMaxObjects)
   // Object i: objectShape[i] = (min, kObjectBox), (centre, kObjectSphere) or (bounding box min,

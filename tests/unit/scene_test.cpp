@@ -108,6 +108,7 @@ void expectSceneEq(const Scene& a, const Scene& b, const std::string& what) {
   EXPECT_EQ(a.render.slabs, b.render.slabs);
   EXPECT_EQ(a.render.lodPixels, b.render.lodPixels);
   EXPECT_EQ(a.render.lodAttenuation, b.render.lodAttenuation);
+  EXPECT_EQ(a.render.shaftsRowStep, b.render.shaftsRowStep);
   ASSERT_EQ(a.floor.has_value(), b.floor.has_value());
   if (a.floor) {
     EXPECT_EQ(a.floor->depth, b.floor->depth);
@@ -220,6 +221,7 @@ TEST(SceneJson, StructDefaultsAreTheDocumentedOnes) {
   EXPECT_TRUE(s.render.splitFoci);
   EXPECT_EQ(s.render.segments, 1u);
   EXPECT_EQ(s.render.slabs, 8u);
+  EXPECT_EQ(s.render.shaftsRowStep, 1u);
 }
 
 // Every ```json block of the manual is a valid scene, and its copy of default.json is exact.
@@ -278,6 +280,8 @@ const std::map<std::string, BadCase>& badCases() {
       {"unknown_level_of_detail.json", {"render.level_of_detail: unknown level of detail \"high\"", "\"auto\" or \"off\""}},
       {"negative_lod_pixels.json", {"render.lod_pixels: must be in [0, 10000] pixels", "got -1"}},
       {"large_lod_attenuation.json", {"render.lod_attenuation: must be in [0, 10]", "got 11"}},
+      {"shafts_row_step_too_large.json", {"render.shafts_row_step: must be an integer in [1, 8]", "got 9"}},
+      {"shafts_row_step_with_floor.json", {"render.shafts_row_step: 2 interpolates the shafts between rows", "use 1 with a floor or objects"}},
       {"floor_above_the_waves.json", {"floor.depth: must be below the lowest possible surface point", "add up to 0.5 m"}},
       {"floor_albedo_above_one.json", {"floor.albedo: must be in [0, 1] in every channel", "1.5"}},
       {"floor_above_the_camera.json", {"floor.depth: the camera (z = -20 m) is below the floor", "z = -10 m"}},

@@ -159,6 +159,9 @@ struct FrameStats {
   // triangles; it prepares the frame on the CPU inside record(), which takes cpuPrepareMs.
   uint32_t tetrahedra = 0;      // conventional method: projected tetrahedra drawn
   double cpuPrepareMs = 0;      // conventional method: CPU time of the frame's preparation [ms]
+  // The row step the shafts were drawn at (render.shafts_row_step; 1 where the frame had a host
+  // depth, occluders or irradiance output, counted crossings, or did not draw volumes).
+  uint32_t shaftsRowStep = 1;
 };
 
 class Renderer {

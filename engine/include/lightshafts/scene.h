@@ -157,6 +157,13 @@ struct Render {
   double focusTolerance = 0.25;
   uint32_t segments = 1;      // minimum pieces per volume along the rays (more are added automatically), >= 1
   uint32_t slabs = 8;         // conventional method: slabs per volume
+  // Proposed method, volumes: the shafts are drawn at every shaftsRowStep-th row of the image only
+  // and interpolated linearly between those rows (1: every row, the default). The in-scatter's
+  // thin shafts run roughly down the image where the sun is above or below it: 2 draws about half
+  // the fragments for 0.2 % relative RMSE on the default frame (docs/accuracy.md). Needs a scene
+  // without floor and objects; a frame with a host depth, occluders or irradiance output is drawn
+  // at every row (FrameStats::shaftsRowStep says what was drawn); the reference ignores it.
+  uint32_t shaftsRowStep = 1;
 };
 
 struct Scene {

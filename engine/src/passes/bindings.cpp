@@ -89,7 +89,7 @@ void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
     w.descriptorCount = 1;
     w.descriptorType = u.type;
     if (image) {
-      w.pImageInfo = u.binding == gpu::kBindingOccluders ? &res.occluders : &res.depth;
+      w.pImageInfo = u.binding == gpu::kBindingOccluders ? &res.occluders : u.binding == gpu::kBindingShaftRows ? &res.shaftRows : &res.depth;
     } else {
       infos.push_back({bufferAt(res, u.binding), 0, VK_WHOLE_SIZE});
       w.pBufferInfo = &infos.back();

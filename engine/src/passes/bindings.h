@@ -35,6 +35,7 @@ struct FrameResources {
   uint64_t version = 0;
   VkDescriptorImageInfo depth{};       // kBindingDepth: the host's depth or the placeholder
   VkDescriptorImageInfo occluders{};   // kBindingOccluders: the host's occluder depth or the placeholder
+  VkDescriptorImageInfo shaftRows{};   // kBindingShaftRows: the shafts drawn at a row step, or the placeholder
 };
 
 class PassBindings {

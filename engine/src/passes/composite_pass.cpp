@@ -12,6 +12,7 @@ constexpr BindingUse kBindings[] = {
     {gpu::kBindingFrame, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
     {gpu::kBindingDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
     {gpu::kBindingObjectTriangles, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingShaftRows, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
 };
 }  // namespace
 
@@ -23,7 +24,8 @@ CompositePass::CompositePass(const PassContext& ctx, VkFormat colorFormat, const
   d.spec = {{gpu::kSpecHasSky, variant.surfaceTerm ? 1u : 0u},
                     {gpu::kSpecHasAmbient, variant.ambient ? 1u : 0u},
                     {gpu::kSpecHasDepth, variant.depth ? 1u : 0u},
-                    {gpu::kSpecWaveCount, variant.waves}};
+                    {gpu::kSpecWaveCount, variant.waves},
+                    {gpu::kSpecShaftRows, variant.shaftRows ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }

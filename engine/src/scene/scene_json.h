@@ -46,6 +46,7 @@ constexpr size_t kMaxQuoted = 60;
 // before narrowing.
 constexpr uint32_t kMaxSegments = 64;
 constexpr uint32_t kMaxSlabs = 256;
+constexpr uint32_t kMaxShaftsRowStep = 8;  // render.shafts_row_step
 
 // ---- messages (defined in scene_validation.cpp) -------------------------------------------------
 

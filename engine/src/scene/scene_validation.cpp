@@ -414,6 +414,7 @@ void validateRender(const Render& r) {
   checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
   checkCountRange("render.segments", r.segments, 1, kMaxSegments);
   checkCountRange("render.slabs", r.slabs, 1, kMaxSlabs);
+  checkCountRange("render.shafts_row_step", r.shaftsRowStep, 1, kMaxShaftsRowStep);
 }
 
 }  // namespace
@@ -435,6 +436,16 @@ void validateScene(const Scene& s) {
   }
   validateObjects(s);
   validateRender(s.render);
+  // The row step interpolates the in-scatter between rows: a receiver's edges and caustics are not
+  // that smooth, and only the volumes' fragment stage draws at a row step (the reference, the
+  // converged image, ignores it).
+  if (s.render.shaftsRowStep > 1) {
+    const std::string step = std::to_string(s.render.shaftsRowStep);
+    if (s.floor || !s.objects.empty())
+      fail("render.shafts_row_step", step + " interpolates the shafts between rows, which a floor's or objects' edges and caustics are not fit for; use 1 with a floor or objects");
+    if (s.render.method == Method::Conventional || (s.render.method == Method::Proposed && s.render.decomposition == Decomposition::Tetrahedra))
+      fail("render.shafts_row_step", step + " needs render.method \"proposed\" with render.decomposition \"volumes\"; use 1");
+  }
 }
 
 }  // namespace lightshafts

@@ -134,6 +134,7 @@ OJson renderJson(const Render& r) {
   render["focus_tolerance"] = r.focusTolerance;
   render["segments"] = r.segments;
   render["slabs"] = r.slabs;
+  render["shafts_row_step"] = r.shaftsRowStep;
   return render;
 }
 

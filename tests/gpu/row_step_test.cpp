@@ -1,0 +1,90 @@
+// render.shafts_row_step: the shafts drawn at every k-th row only and interpolated between those
+// rows by the composite (docs/accuracy.md, "What each simplification costs: the row step"). The
+// drawn rows are the frame's own rays, the rows between are close to the full frame's, and a frame
+// whose host gives a depth is drawn at every row.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "gpu_fixture.h"
+#include "image_stats.h"
+
+namespace lightshafts::testing {
+namespace {
+
+// The default scene, small, with its ambient light and sky (the composite adds them at every row).
+Scene rows(uint32_t step) {
+  Scene s = smallDefaultScene(160, 120, 65);
+  s.render.shaftsRowStep = step;
+  return s;
+}
+
+double maxValue(const ImageRgb& im) {
+  double m = 0.0;
+  for (float v : im.rgb) m = std::max(m, double(v));
+  return m;
+}
+
+// At k = 3 the drawn row i is the frame's row 3 i + 1 (its centre at y = (i + 1/2) 3), where the
+// interpolation's weight is all on it: those rows equal the full frame's up to the order of the
+// additions (the shafts and the composite's terms are summed in another order). Measured: 1.4e-5
+// of the image's peak.
+TEST_F(GpuTest, RowStepDrawsItsRowsWithTheFramesOwnRays) {
+  const HeadlessContext::Frame full = renderGpu(rows(1)), step = renderGpu(rows(3));
+  EXPECT_EQ(full.stats.shaftsRowStep, 1u);
+  EXPECT_EQ(step.stats.shaftsRowStep, 3u);
+  const ImageRgb &a = step.image, &b = full.image;
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  const double peak = maxValue(b);
+  double worst = 0.0, between = 0.0;
+  for (uint32_t j = 0; j < a.height; ++j)
+    for (uint32_t i = 0; i < a.width * 3; ++i) {
+      const double d = std::abs(double(a.rgb[size_t(j) * a.width * 3 + i]) - double(b.rgb[size_t(j) * a.width * 3 + i])) / peak;
+      if (j % 3 == 1) worst = std::max(worst, d);
+      else between = std::max(between, d);
+    }
+  EXPECT_LE(worst, 5e-5) << worst;
+  EXPECT_GT(between, 1e-3);  // the rows between are interpolated, not drawn
+  if (full.stats.pipelineStatisticsValid && step.stats.pipelineStatisticsValid)
+    EXPECT_LT(double(step.stats.fragmentsShaded), 0.5 * double(full.stats.fragmentsShaded));
+}
+
+// Measured at 160 x 120, 65^2 (a small image: its shafts are thinner in pixels than at 640 x 480,
+// where k = 2 adds 0.20 %): k = 2 relative RMSE 0.61 %, p99 4.1 %, means 0.99980; k = 4 1.56 %,
+// p99 7.6 %, means 0.99930.
+TEST_F(GpuTest, RowStepStaysCloseToEveryRow) {
+  const ImageRgb full = renderGpu(rows(1)).image;
+  const ErrorStats two = compareImages(renderGpu(rows(2)).image, full, 0.01);
+  EXPECT_LE(two.relRmse, 0.009) << two.describe();
+  EXPECT_NEAR(two.meanA / two.meanB, 1.0, 4e-4) << two.describe();
+  const ErrorStats four = compareImages(renderGpu(rows(4)).image, full, 0.01);
+  EXPECT_LE(four.relRmse, 0.022) << four.describe();
+  EXPECT_GT(four.relRmse, two.relRmse) << four.describe();
+  EXPECT_NEAR(four.meanA / four.meanB, 1.0, 1e-3) << four.describe();
+}
+
+TEST_F(GpuTest, RowStepIsDeterministic) {
+  const ImageRgb a = renderGpu(rows(2)).image, b = renderGpu(rows(2)).image;
+  EXPECT_TRUE(a.rgb == b.rgb);
+}
+
+// A host depth ends rays at the host's geometry, whose edges the rows would blur: the frame is drawn
+// at every row, bit for bit the frame without the row step.
+TEST_F(GpuTest, RowStepDrawsEveryRowWithAHostDepth) {
+  const Scene one = rows(1), two = rows(2);
+  HostDepth depth;
+  depth.zNear = 0.05f;
+  depth.zFar = 0.0f;
+  depth.reversed = false;
+  depth.values.assign(size_t(one.camera.width) * one.camera.height, 1.0f - 0.05f / 6.0f);  // a wall 6 m away
+  for (uint32_t j = 0; j < one.camera.height; ++j)
+    for (uint32_t i = 0; i < one.camera.width / 2; ++i) depth.values[size_t(j) * one.camera.width + i] = 1.0f;  // nothing
+  const HeadlessContext::Frame a = renderGpu(two, 1, &depth), b = renderGpu(one, 1, &depth);
+  EXPECT_EQ(a.stats.shaftsRowStep, 1u);
+  EXPECT_TRUE(a.image.rgb == b.image.rgb);
+}
+
+}  // namespace
+}  // namespace lightshafts::testing
