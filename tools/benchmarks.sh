@@ -2,12 +2,12 @@
 # Reruns every measurement of docs/benchmarks.md with lightshafts-bench and writes the raw results
 # (Google Benchmark JSON + the printed tables) to OUT_DIR, the figures' data to docs/data/ and the
 # figures (tools/plot.py, python3-matplotlib) to docs/images/.
-# Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about 40 minutes on lavapipe with 2 cores)
+# Usage: tools/benchmarks.sh [BUILD_DIR] [OUT_DIR]   (about 75 minutes on lavapipe with 2 cores, the row step's CPU references included)
 # Single steps: STEPS="paper scaling" tools/benchmarks.sh; STEPS=figures redraws the figures from
 # docs/data without measuring. PYTHON: the python3 with matplotlib (default python3).
 set -euo pipefail
 build=${1:-build}; out=${2:-bench-results}
-steps=${STEPS:-"paper scaling pareto lod lodpaper attenuation batches figures"}
+steps=${STEPS:-"paper scaling pareto lod lodpaper attenuation rowstep batches figures"}
 mkdir -p "$out" "$out/ref-cache"
 b="$build/bin/lightshafts-bench"
 plot() { "${PYTHON:-python3}" tools/plot.py "$@"; }
@@ -44,6 +44,16 @@ for step in $steps; do
       --accuracy --reference-cache "$out/ref-cache" | tee "$out/lod-attenuation-fine.txt"
     "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16 --sweep lod_attenuation=0,1,2 \
       --warmup 1 --reps 2 --crossings --accuracy --reference-cache "$out/ref-cache" | tee "$out/lod-attenuation-scenes.txt" ;;
+  rowstep)  # the row step: the default and the paper frame (lod_pixels x shafts_row_step), and per scene at 640x480
+    "$b" --sweep lod_pixels=0,16,32 --sweep shafts_row_step=1,2,3,4 --warmup 1 --reps 2 --accuracy \
+      --reference-cache "$out/ref-cache" --json "$out/row-step.json" | tee "$out/row-step.txt"
+    "$b" --resolution 256 --sweep lod_pixels=0,16,24,32 --sweep shafts_row_step=1,2,4 --warmup 1 --reps 2 --accuracy \
+      --reference-cache "$out/ref-cache" --json "$out/row-step-paper.json" | tee "$out/row-step-paper.txt"
+    "$b" --preset calm,choppy,lookup,far --sweep shafts_row_step=1,2,4 --warmup 1 --reps 2 --crossings --accuracy \
+      --reference-cache "$out/ref-cache" --json "$out/row-step-scenes.json" | tee "$out/row-step-scenes.txt"
+    cp "$out/row-step.json" docs/data/bench-row-step.json
+    cp "$out/row-step-paper.json" docs/data/bench-row-step-paper.json
+    cp "$out/row-step-scenes.json" docs/data/bench-row-step-scenes.json ;;
   batches)  # the cost of splitting the paper-size frame into more batches (interleaved A/B)
     "$b" --resolution 256 --warmup 1 --reps 3 --compare vertex_budget=128 vertex_budget=32 \
       --json "$out/batches.json" | tee "$out/batches.txt" ;;
@@ -58,8 +68,10 @@ for step in $steps; do
       --title "Level of detail of waves: error against full detail and frame time (320 × 240; labels: lod_pixels)"
     plot pareto docs/data/bench-lod-attenuation.json docs/images/bench-lod-attenuation-pareto.png --against first \
       --title "Paper frame (256², 640 × 480): lod_pixels × lod_attenuation"
+    plot pareto docs/data/bench-row-step-paper.json docs/images/bench-row-step-pareto.png --against first \
+      --title "Paper frame (256², 640 × 480): lod_pixels × shafts_row_step"
     plot paper-table docs/data/paper-table.tsv docs/images/paper-table.png \
       --title "The conventional method (K slabs) against the proposed method (default scene, 256² grid)" ;;
-  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, attenuation, batches, figures)" >&2; exit 2 ;;
+  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, attenuation, rowstep, batches, figures)" >&2; exit 2 ;;
   esac
 done

@@ -76,6 +76,7 @@ TEST_F(PlotScript, DrawsEveryDocsFigureFromItsData) {
       {"pareto", "bench-pareto.json", "bench-pareto.png"},
       {"pareto", "bench-lod.json", "bench-lod-pareto.png"},
       {"pareto", "bench-lod-attenuation.json", "bench-lod-attenuation-pareto.png"},
+      {"pareto", "bench-row-step-paper.json", "bench-row-step-pareto.png"},
       {"paper-table", "paper-table.tsv", "paper-table.png"},
   };
   for (const auto& [kind, data, png] : figures) {

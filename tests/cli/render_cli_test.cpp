@@ -55,6 +55,8 @@ TEST_F(RenderCli, MissingSceneFileNamesTheFile) {
 TEST_F(RenderCli, BadFlagsExit2) {
   EXPECT_EQ(runTool("--width -5").code, 2);
   EXPECT_EQ(runTool("--no-such-flag").code, 2);
+  EXPECT_EQ(runTool("--shafts-row-step 0 --png " + (dir_ / "x.png").string()).code, 2);
+  EXPECT_EQ(runTool("--shafts-row-step 9 --png " + (dir_ / "x.png").string()).code, 2);
   EXPECT_EQ(runTool("--method nonsense --png " + (dir_ / "x.png").string()).code, 2);
   EXPECT_EQ(runTool("--out " + (dir_ / "x.png").string()).code, 2);  // --out must be .exr
   EXPECT_EQ(runTool("--png " + (dir_ / "missing_dir" / "x.png").string()).code, 2);

@@ -557,10 +557,10 @@ void Viewer::updateTitle() {
   const PassTimes& g = lastStats_.gpu;
   const Scene drawn = drawnScene();
   std::snprintf(buf, sizeof buf,
-                "lightshafts-view | %ux%u grid %u | %s budget: lod %.0f px, attenuation %.2g | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, "
+                "lightshafts-view | %ux%u grid %u | %s budget: lod %.0f px, attenuation %.2g, row step %u | GPU %.1f ms: surface %.1f, decomposition %.1f, raster %.1f, "
                 "composite %.1f%s | t %.2f s%s | sun %.0f/%.0f | turbidity %.2f | g %.2f | exposure %s%.3g | %s",
                 drawn.camera.width, drawn.camera.height, drawn.surface.resolution, drawnMoving_ ? "moving" : "full",
-                drawn.render.lodPixels, drawn.render.lodAttenuation, g.frame, g.surface, g.decomposition, g.raster,
+                drawn.render.lodPixels, drawn.render.lodAttenuation, lastStats_.shaftsRowStep, g.frame, g.surface, g.decomposition, g.raster,
                 g.composite, lastStats_.overflow ? " (overflow)" : "", lastStatsTime_, paused_ ? " (paused)" : "", scene_.sun.zenithDeg,
                 scene_.sun.azimuthDeg, turbidity_, scene_.water.g, manualExposure_ > 0 ? "" : "auto ", exposure(),
                 camera_.mode() == ViewCamera::Mode::Fly ? "fly" : "orbit");
@@ -635,10 +635,10 @@ void Viewer::run() {
   if (!opt_.quiet) {
     const PassTimes& g = lastStats_.gpu;
     std::fprintf(stderr,
-                 "lightshafts-view on %s: %llu frames, last at t = %.3f s (%s budget), drawn at %ux%u: GPU %.2f ms (surface %.2f, "
+                 "lightshafts-view on %s: %llu frames, last at t = %.3f s (%s budget), drawn at %ux%u (row step %u): GPU %.2f ms (surface %.2f, "
                  "decomposition %.2f, raster %.2f, composite %.2f), exposure %.4g; wrote %s (%ux%u)\n",
                  host_->deviceName().c_str(), static_cast<unsigned long long>(drawn), lastStatsTime_, drawnMoving_ ? "moving" : "full",
-                 drawnExtent().width, drawnExtent().height,
+                 drawnExtent().width, drawnExtent().height, lastStats_.shaftsRowStep,
                  g.frame, g.surface, g.decomposition,
                  g.raster, g.composite, exposure(), opt_.screenshot.c_str(), screenshotExtent_.width, screenshotExtent_.height);
   }
