@@ -75,16 +75,19 @@ float surfaceHit(vec3 e, vec3 v, float maxL) {
 }
 
 // The shafts at this pixel from the rows drawn: row i of shaftRows holds the pixel row whose centre
-// is at y = (i + 1/2) k (volumes.vert maps the rows so), and rows above the first and below the
-// last take its value.
+// is at y = (i + 1/2) k (volumes.vert maps the rows so; the renderer's drawnRows keeps those inside
+// the frame). Linear between the two nearest; the rows above the first and below the last drawn
+// (less than k / 2 and k frame rows away) extrapolate the first two or the last two linearly, not
+// below 0 (the light darkens quickly toward the bottom: holding the last row's value put 6-8 % too
+// much in the last frame row at k = 3 and 4). One row drawn: its value.
 vec3 interpolatedShafts() {
   float k = float(frame.shaftsRowStep);
   int rows = textureSize(shaftRows, 0).y;
-  float fy = clamp(gl_FragCoord.y / k - 0.5, 0.0, float(rows - 1));
-  int i0 = int(floor(fy)), x = int(gl_FragCoord.x);
+  float fy = gl_FragCoord.y / k - 0.5;
+  int i0 = clamp(int(floor(fy)), 0, max(rows - 2, 0)), x = int(gl_FragCoord.x);
   int i1 = min(i0 + 1, rows - 1);
-  float w = fy - float(i0);
-  return mix(texelFetch(shaftRows, ivec2(x, i0), 0).rgb, texelFetch(shaftRows, ivec2(x, i1), 0).rgb, w);
+  float w = rows > 1 ? fy - float(i0) : 0.0;
+  return max(mix(texelFetch(shaftRows, ivec2(x, i0), 0).rgb, texelFetch(shaftRows, ivec2(x, i1), 0).rgb, w), vec3(0.0));
 }
 
 void main() {

@@ -58,6 +58,8 @@ struct Renderer::Impl {
   std::unique_ptr<passes::OccluderTilesPass> occluderTilesPass;  // made by the first frame with host occluders
   std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
   uint32_t shading = gpu::kShadingFull;  // setTrivialShading / setCrossingCount
+  bool colorSampled = true;  // DeviceInfo::colorFormat can be sampled (the row step's own image is of it)
+  uint32_t lastHeight = 0;   // the last frame's height (applyScene's variants before the next frame)
 
   // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
   gpu::Image dummyDepth;
@@ -135,8 +137,8 @@ struct Renderer::Impl {
     return 3 * (decomposition == Decomposition::Volumes ? sizeof(gpu::HullVertexGpu) : sizeof(gpu::ShaftVertexGpu));
   }
   void planBatches(const Slot& slot);
-  void ensureVariants(bool depth, bool occluders, bool irradiance);
-  uint32_t rowStepFor(bool depth, bool occluders, bool irradiance) const;
+  void ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t height);
+  uint32_t rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const;
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
   passes::FrameBuffers prepareSlot(const FrameInputs& frame, const frame::HostImages& host);
   void recordPlaceholderLayout(VkCommandBuffer cmd);
@@ -170,6 +172,7 @@ void Renderer::Impl::loadDevice() {
   fn.vkGetPhysicalDeviceFormatProperties(info.physicalDevice, info.colorFormat, &fp);
   caps.colorFormat = info.colorFormat;
   caps.colorFormatFeatures = fp.optimalTilingFeatures;
+  colorSampled = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT) != 0;
   uint32_t qfCount = 0;
   fn.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &qfCount, nullptr);
   std::vector<VkQueueFamilyProperties> qf(qfCount);
@@ -395,13 +398,13 @@ void Renderer::Impl::applyScene(const Scene& given) {
     conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
   ensureVariants(compositePass ? compositePass->variant().depth : false, shaftsPass ? shaftsPass->variant().occluders : false,
-                 shaftsPass ? shaftsPass->variant().irradiance : false);
+                 shaftsPass ? shaftsPass->variant().irradiance : false, lastHeight);
   hasScene = true;
 }
 
 // Pipelines are specialised on the scene's shading needs and on whether a host depth is bound
 // (model only what the frame requires); a change rebuilds them, the old ones are retired.
-void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance) {
+void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t height) {
   const Scene& s = scene;
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;
@@ -423,7 +426,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance)
   cv.surfaceTerm = positive(s.sky.radiance) || cv.ambient;
   cv.depth = depth;
   cv.waves = s.surface.waves.size() <= gpu::kMaxHeldWaves ? uint32_t(s.surface.waves.size()) : 0u;
-  cv.shaftRows = rowStepFor(depth, occluders, irradiance) > 1;
+  cv.shaftRows = rowStepFor(depth, occluders, irradiance, height) > 1;
   if (!compositePass || !(compositePass->variant() == cv)) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);
@@ -432,13 +435,20 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance)
 
 // render.shafts_row_step where the frame allows it: the volumes' fragments, no host depth, occluders
 // or irradiance output (their edges and the host's surfaces are not smooth between rows; the scene's
-// validation refuses a floor and objects), and not while counting crossings (a geometric diagnostic
-// of every pixel).
-uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance) const {
+// validation refuses a floor and objects), not while counting crossings (a geometric diagnostic of
+// every pixel), a colour format that can be sampled, and at most the frame's height (one drawn row
+// at least; 0: not known yet).
+uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const {
   const bool volumes = scene.render.method == Method::Proposed && scene.render.decomposition == Decomposition::Volumes;
-  if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || scene.floor || !scene.objects.empty()) return 1;
-  return scene.render.shaftsRowStep;
+  if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || scene.floor || !scene.objects.empty() ||
+      !colorSampled)
+    return 1;
+  return height > 0 ? std::min(scene.render.shaftsRowStep, height) : scene.render.shaftsRowStep;
 }
+
+// The rows drawn at row step k of a frame `height` rows tall: those whose centre, (i + 1/2) k, lies
+// inside the frame (a row below the viewport's edge would hold nothing), at least one for k <= height.
+static uint32_t drawnRows(uint32_t height, uint32_t k) { return (2 * height + k - 1) / (2 * k); }
 
 // A lost device shows in the slot's last queries (the slot is idle by contract, so the read does not
 // wait): record() says so instead of recording into a device that will never run it.
@@ -510,7 +520,8 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   Slot& slot = slots[frame.slot];
   planBatches(slot);
   slot.sceneVersion = sceneVersion;
-  ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr);
+  ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
+  lastHeight = frame.color.height;
   // Waves under level_of_detail auto: the view's restricted quadtree (flat water has drawnScene's grid).
   const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
   const bool lodEnabled = waves && scene.render.levelOfDetail == LevelOfDetail::Auto && scene.render.method == Method::Proposed &&
@@ -522,10 +533,15 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   u.lodIndexed = lod.indexed ? 1u : 0u;
   u.lodBlocks = lod.indexed ? lod.blocks : 0u;
   u.volumeCount = lod.volumes;
-  slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr);
+  slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
   u.shaftsRowStep = slot.rowStep;
+  if (slot.rowStep == 1 && slot.shaftRows) {  // drawn at every row now: the image goes (after the frames that use it)
+    retire(std::move(slot.shaftRows));
+    slot.shaftRows.reset();
+    slot.shaftRowsWidth = slot.shaftRowsHeight = 0;
+  }
   if (slot.rowStep > 1) {
-    const uint32_t w = frame.color.width, h = (frame.color.height + slot.rowStep - 1) / slot.rowStep;
+    const uint32_t w = frame.color.width, h = drawnRows(frame.color.height, slot.rowStep);
     if (!slot.shaftRows || slot.shaftRowsWidth != w || slot.shaftRowsHeight != h) {
       retire(std::exchange(slot.shaftRows, std::make_shared<gpu::Image>(dev, w, h, info.colorFormat,
                                                                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,

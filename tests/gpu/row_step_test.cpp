@@ -52,17 +52,59 @@ TEST_F(GpuTest, RowStepDrawsItsRowsWithTheFramesOwnRays) {
 }
 
 // Measured at 160 x 120, 65^2 (a small image: its shafts are thinner in pixels than at 640 x 480,
-// where k = 2 adds 0.20 %): k = 2 relative RMSE 0.61 %, p99 4.1 %, means 0.99980; k = 4 1.56 %,
-// p99 7.6 %, means 0.99930.
+// where k = 2 adds 0.20 %): k = 2 relative RMSE 0.41 %, p99 4.1 %, means 1.00028; k = 4 0.74 %,
+// p99 7.6 %, means 1.0011 (holding the first and last drawn rows' values instead of extrapolating
+// them: 0.61 % and 1.56 %, the rows near the sun at the top).
 TEST_F(GpuTest, RowStepStaysCloseToEveryRow) {
   const ImageRgb full = renderGpu(rows(1)).image;
   const ErrorStats two = compareImages(renderGpu(rows(2)).image, full, 0.01);
-  EXPECT_LE(two.relRmse, 0.009) << two.describe();
-  EXPECT_NEAR(two.meanA / two.meanB, 1.0, 4e-4) << two.describe();
+  EXPECT_LE(two.relRmse, 0.006) << two.describe();
+  EXPECT_NEAR(two.meanA / two.meanB, 1.0, 6e-4) << two.describe();
   const ErrorStats four = compareImages(renderGpu(rows(4)).image, full, 0.01);
-  EXPECT_LE(four.relRmse, 0.022) << four.describe();
+  EXPECT_LE(four.relRmse, 0.011) << four.describe();
   EXPECT_GT(four.relRmse, two.relRmse) << four.describe();
-  EXPECT_NEAR(four.meanA / four.meanB, 1.0, 1e-3) << four.describe();
+  EXPECT_NEAR(four.meanA / four.meanB, 1.0, 2e-3) << four.describe();
+}
+
+// Without ambient light and sky the composite only adds the rows (its early return): the drawn rows
+// are the full frame's too.
+TEST_F(GpuTest, RowStepDrawsItsRowsWithoutAmbientOrSky) {
+  Scene one = rows(1), three = rows(3);
+  for (Scene* s : {&one, &three}) {
+    s->water.ambient = {0, 0, 0};
+    s->sky.radiance = {0, 0, 0};
+  }
+  const ImageRgb a = renderGpu(three).image, b = renderGpu(one).image;
+  const double peak = maxValue(b);
+  double worst = 0.0;
+  for (uint32_t j = 1; j < a.height; j += 3)
+    for (uint32_t i = 0; i < a.width * 3; ++i)
+      worst = std::max(worst, std::abs(double(a.rgb[size_t(j) * a.width * 3 + i]) - double(b.rgb[size_t(j) * a.width * 3 + i])) / peak);
+  EXPECT_LE(worst, 5e-5) << worst;
+}
+
+// Heights that k does not divide: the last drawn row is the last whose centre lies inside the frame
+// (an image row below the viewport's edge would hold nothing, and the bottom rows would fade toward
+// it: k = 3 at 76 rows put 1.05 where every row has 2.54; holding the last drawn row's value, 6-8 %
+// too much). Each of the last rows stays within a few per cent of the full frame's row mean; a frame
+// a row tall draws that row.
+TEST_F(GpuTest, RowStepKeepsTheBottomRowsAtAnyHeight) {
+  const std::pair<uint32_t, uint32_t> cases[] = {{76, 3}, {75, 2}, {77, 4}, {1, 8}};
+  for (const auto& [height, k] : cases) {
+    Scene one = smallDefaultScene(101, height, 33), step = one;
+    step.render.shaftsRowStep = k;
+    const HeadlessContext::Frame a = renderGpu(step), b = renderGpu(one);
+    const uint32_t w = b.image.width;
+    for (uint32_t j = height >= 3 ? height - 3 : 0; j < height; ++j) {
+      double sa = 0, sb = 0;
+      for (uint32_t i = 0; i < w; ++i) {
+        sa += a.image.at(i, j)[1];
+        sb += b.image.at(i, j)[1];
+      }
+      EXPECT_NEAR(sa / sb, 1.0, 0.05) << "height " << height << ", k " << k << ", row " << j;
+    }
+    EXPECT_EQ(a.stats.shaftsRowStep, std::min(k, height)) << "height " << height;
+  }
 }
 
 TEST_F(GpuTest, RowStepIsDeterministic) {

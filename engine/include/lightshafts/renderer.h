@@ -48,7 +48,7 @@ struct DeviceInfo {
   const VkAllocationCallbacks* allocator = nullptr;         // optional, used for every object the renderer creates
   VkPipelineCache pipelineCache = VK_NULL_HANDLE;           // optional
   uint32_t framesInFlight = 2;                     // 1..8: frame slots whose resources may be in flight at once
-  VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;     // host colour target; must support blending
+  VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;     // host colour target; must support blending (and sampling for render.shafts_row_step > 1, else every row is drawn)
   VkFormat depthFormat = VK_FORMAT_UNDEFINED;               // host depth target (sampled), if any frame passes one
   bool pipelineStatistics = false;  // the device was created with pipelineStatisticsQuery: count fragments
   // Memory budget of the sub-volume vertex buffer in bytes (0: 256 MiB); also capped by the device's
