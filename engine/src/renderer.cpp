@@ -59,7 +59,7 @@ struct Renderer::Impl {
   std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
   uint32_t shading = gpu::kShadingFull;  // setTrivialShading / setCrossingCount
   bool colorSampled = true;  // DeviceInfo::colorFormat can be sampled (the row step's own image is of it)
-  uint32_t lastHeight = 0;   // the last frame's height (applyScene's variants before the next frame)
+  uint32_t lastHeight = 0;   // the last frame's height (applyScene's composite variant until the next frame)
 
   // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
   gpu::Image dummyDepth;
@@ -79,8 +79,8 @@ struct Renderer::Impl {
     uint64_t sceneVersion = 0;  // Impl::sceneVersion when the slot's last frame was recorded
     uint32_t volumes = 0;       // volumes drawn by the slot's last frame (level of detail)
     std::shared_ptr<gpu::Buffer> occluderTiles;  // kBindingOccluderTiles: the host occluders' tile minima
-    // render.shafts_row_step > 1: the shafts of every rowStep-th row (width x ceil(height / rowStep),
-    // the colour format), which the composite interpolates onto the host's target.
+    // render.shafts_row_step > 1: the shafts of every rowStep-th row (width x drawnRows(height,
+    // rowStep), the colour format), which the composite interpolates onto the host's target.
     std::shared_ptr<gpu::Image> shaftRows;
     uint32_t shaftRowsWidth = 0, shaftRowsHeight = 0;
     uint32_t rowStep = 1;  // as recorded
@@ -137,7 +137,7 @@ struct Renderer::Impl {
     return 3 * (decomposition == Decomposition::Volumes ? sizeof(gpu::HullVertexGpu) : sizeof(gpu::ShaftVertexGpu));
   }
   void planBatches(const Slot& slot);
-  void ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t height);
+  void ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t rowStep);
   uint32_t rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const;
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
   passes::FrameBuffers prepareSlot(const FrameInputs& frame, const frame::HostImages& host);
@@ -397,14 +397,16 @@ void Renderer::Impl::applyScene(const Scene& given) {
   if (s.render.method == Method::Conventional && !conventionalPass)
     conventionalPass = std::make_unique<passes::ConventionalPass>(passCtx, info.colorFormat, info.framesInFlight);
   scene = s;
-  ensureVariants(compositePass ? compositePass->variant().depth : false, shaftsPass ? shaftsPass->variant().occluders : false,
-                 shaftsPass ? shaftsPass->variant().irradiance : false, lastHeight);
+  const bool depth = compositePass && compositePass->variant().depth, occluders = shaftsPass && shaftsPass->variant().occluders,
+             irradiance = shaftsPass && shaftsPass->variant().irradiance;
+  ensureVariants(depth, occluders, irradiance, rowStepFor(depth, occluders, irradiance, lastHeight));
   hasScene = true;
 }
 
 // Pipelines are specialised on the scene's shading needs and on whether a host depth is bound
-// (model only what the frame requires); a change rebuilds them, the old ones are retired.
-void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t height) {
+// (model only what the frame requires), and the composite on the row step (rowStepFor); a change
+// rebuilds them, the old ones are retired.
+void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t rowStep) {
   const Scene& s = scene;
   passes::ShaftsVariant sv;
   sv.quadrature = s.render.quadrature == Quadrature::ClosedForm ? 0 : s.render.quadrature == Quadrature::Gauss2 ? 2 : 4;
@@ -426,7 +428,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
   cv.surfaceTerm = positive(s.sky.radiance) || cv.ambient;
   cv.depth = depth;
   cv.waves = s.surface.waves.size() <= gpu::kMaxHeldWaves ? uint32_t(s.surface.waves.size()) : 0u;
-  cv.shaftRows = rowStepFor(depth, occluders, irradiance, height) > 1;
+  cv.shaftRows = rowStep > 1;
   if (!compositePass || !(compositePass->variant() == cv)) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);
@@ -440,9 +442,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
 // at least; 0: not known yet).
 uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const {
   const bool volumes = scene.render.method == Method::Proposed && scene.render.decomposition == Decomposition::Volumes;
-  if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || scene.floor || !scene.objects.empty() ||
-      !colorSampled)
-    return 1;
+  if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || !colorSampled) return 1;
   return height > 0 ? std::min(scene.render.shaftsRowStep, height) : scene.render.shaftsRowStep;
 }
 
@@ -520,7 +520,8 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   Slot& slot = slots[frame.slot];
   planBatches(slot);
   slot.sceneVersion = sceneVersion;
-  ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
+  slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
+  ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, slot.rowStep);
   lastHeight = frame.color.height;
   // Waves under level_of_detail auto: the view's restricted quadtree (flat water has drawnScene's grid).
   const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
@@ -533,11 +534,9 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   u.lodIndexed = lod.indexed ? 1u : 0u;
   u.lodBlocks = lod.indexed ? lod.blocks : 0u;
   u.volumeCount = lod.volumes;
-  slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
   u.shaftsRowStep = slot.rowStep;
   if (slot.rowStep == 1 && slot.shaftRows) {  // drawn at every row now: the image goes (after the frames that use it)
     retire(std::move(slot.shaftRows));
-    slot.shaftRows.reset();
     slot.shaftRowsWidth = slot.shaftRowsHeight = 0;
   }
   if (slot.rowStep > 1) {
