@@ -59,7 +59,6 @@ struct Renderer::Impl {
   std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
   uint32_t shading = gpu::kShadingFull;  // setTrivialShading / setCrossingCount
   bool colorSampled = true;  // DeviceInfo::colorFormat can be sampled (the row step's own image is of it)
-  uint32_t lastHeight = 0;   // the last frame's height (applyScene's composite variant until the next frame)
 
   // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
   gpu::Image dummyDepth;
@@ -399,7 +398,8 @@ void Renderer::Impl::applyScene(const Scene& given) {
   scene = s;
   const bool depth = compositePass && compositePass->variant().depth, occluders = shaftsPass && shaftsPass->variant().occluders,
              irradiance = shaftsPass && shaftsPass->variant().irradiance;
-  ensureVariants(depth, occluders, irradiance, rowStepFor(depth, occluders, irradiance, lastHeight));
+  // The frame's height is not known here: the scene's row step until prepareSlot decides the frame's.
+  ensureVariants(depth, occluders, irradiance, rowStepFor(depth, occluders, irradiance, 0));
   hasScene = true;
 }
 
@@ -522,7 +522,6 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   slot.sceneVersion = sceneVersion;
   slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
   ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, slot.rowStep);
-  lastHeight = frame.color.height;
   // Waves under level_of_detail auto: the view's restricted quadtree (flat water has drawnScene's grid).
   const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
   const bool lodEnabled = waves && scene.render.levelOfDetail == LevelOfDetail::Auto && scene.render.method == Method::Proposed &&
