@@ -56,11 +56,13 @@ lightshafts_embed_shaders(lightshafts_shaders lightshafts_spv ${CMAKE_CURRENT_SO
   hulls.comp
   scan.comp
   occluder_tiles.comp
+  row_refine.comp
   shafts.vert
   shafts.frag
   volumes.vert
   volumes.frag
   volumes.frag=irradiance
+  volumes.frag=refine
   composite.vert
   composite.frag
   conventional.vert

@@ -14,6 +14,9 @@ layout(constant_id = kSpecHasAmbient) const bool kHasAmbient = true;
 layout(constant_id = kSpecWaveCount) const uint kWaveCount = 0u;
 layout(constant_id = kSpecShaftRows) const bool kShaftRows = false;
 layout(set = 0, binding = kBindingShaftRows) uniform sampler2D shaftRows;
+// The row step's refinement: the pixels row_refine.comp marked were drawn at their own row already.
+layout(constant_id = kSpecRowRefine) const bool kRowRefine = false;
+layout(set = 0, binding = kBindingRowFlags) uniform sampler2D rowFlags;
 const uint kWaveSlots = kWaveCount > 0u ? kWaveCount : 1u;
 vec4 gWaves[kWaveSlots];  // (k cos direction, k sin direction, amplitude, phase), set once per pixel
 
@@ -81,6 +84,7 @@ float surfaceHit(vec3 e, vec3 v, float maxL) {
 // below 0 (the light darkens quickly toward the bottom: holding the last row's value put 6-8 % too
 // much in the last frame row at k = 3 and 4). One row drawn: its value.
 vec3 interpolatedShafts() {
+  if (kRowRefine && texelFetch(rowFlags, ivec2(gl_FragCoord.xy), 0).r != 0.0) return vec3(0.0);
   float k = float(frame.shaftsRowStep);
   int rows = textureSize(shaftRows, 0).y;
   float fy = gl_FragCoord.y / k - 0.5;

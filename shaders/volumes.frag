@@ -28,6 +28,13 @@ layout(constant_id = kSpecHasObjects) const bool kHasObjects = false;
 // the fragments) in the draw of the others (kSpecRarePieces: passes/shafts_pass.h).
 layout(constant_id = kSpecHasReceivers) const bool kHasReceivers = false;
 layout(constant_id = kSpecRarePieces) const bool kRarePieces = true;
+#ifdef LIGHTSHAFTS_VARIANT_REFINE
+// The row step's refining draw (the SPIR-V variant volumes_frag_refine): only the pixels that
+// row_refine.comp marked, by a stencil test before the shader (the shader's discard would make the
+// test late); lavapipe skips a block of pixels that the early test rejects, but never code in the
+// shader that no lane runs.
+layout(early_fragment_tests) in;
+#endif
 #include "volume.glsl"
 
 #include "piece_inputs.glsl"

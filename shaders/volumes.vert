@@ -9,16 +9,40 @@
 #include "common.glsl"
 const uint kPhase = 1u;  // volume.glsl's lightAt is not used here
 layout(constant_id = kSpecRarePieces) const bool kRarePieces = true;
+// The row step's refining draw (row_refine.comp): only the triangles whose bounding box meets a
+// tile with a marked pixel; the others go off screen whole (each of their three vertices finds the
+// same box), before any of the piece is read.
+layout(constant_id = kSpecRowRefine) const bool kRowRefine = false;
 #include "volume.glsl"
 #define LIGHTSHAFTS_PIECE_OUTPUTS
 #include "piece_inputs.glsl"
 
 layout(std430, set = 0, binding = kBindingVertices) readonly buffer VertexBuf { HullVertexGpu verts[]; };
+layout(std430, set = 0, binding = kBindingRowTiles) readonly buffer RowTiles { uint rowTiles[]; };
+
+// Does the triangle of this vertex cover a pixel of a marked tile? Its box in pixels, one pixel
+// wider, in tiles; the summed-area table counts the marked tiles in it.
+bool meetsMarkedTile() {
+  uint first = uint(gl_VertexIndex) - uint(gl_VertexIndex) % 3u;
+  vec2 a = verts[first].ndc, b = verts[first + 1u].ndc, c = verts[first + 2u].ndc;
+  vec2 lo = (min(min(a, b), c) * 0.5 + 0.5) * frame.viewport - 1.0, hi = (max(max(a, b), c) * 0.5 + 0.5) * frame.viewport + 1.0;
+  if (any(greaterThan(lo, frame.viewport)) || any(lessThan(hi, vec2(0.0)))) return false;
+  ivec2 tiles = ivec2(frame.rowTilesX, frame.rowTilesY);
+  ivec2 t0 = clamp(ivec2(floor(lo / float(kRowTile))), ivec2(0), tiles - 1), t1 = clamp(ivec2(floor(hi / float(kRowTile))), ivec2(0), tiles - 1) + 1;
+  uint base = frame.rowTilesX * frame.rowTilesY, w = frame.rowTilesX + 1u;
+  uint marked = rowTiles[base + uint(t1.y) * w + uint(t1.x)] - rowTiles[base + uint(t0.y) * w + uint(t1.x)] -
+                rowTiles[base + uint(t1.y) * w + uint(t0.x)] + rowTiles[base + uint(t0.y) * w + uint(t0.x)];
+  return marked > 0u;
+}
 
 void main() {
   HullVertexGpu v = verts[gl_VertexIndex];
   bool rare = (v.flags & (kFlagEyeEntry | kFlagEyeNear | kFlagFolded)) != 0u;
   gl_Position = rare == kRarePieces ? vec4(v.ndc, 0.5, 1.0) : vec4(2.0, 2.0, 0.5, 1.0);
+  if (kRowRefine && rare == kRarePieces && !meetsMarkedTile()) {
+    gl_Position = vec4(2.0, 2.0, 0.5, 1.0);
+    return;
+  }
   loadVolume(v.volume);
   vec3 eye = frame.eye;
   // setUpPiece's per-piece terms: the s-length over which the shape stays affine within
@@ -37,7 +61,8 @@ void main() {
   pT2 = vec4(gT2, frame.focusTolerance);
   pE1 = vec4(gE1, gHgG);
   pE2 = vec4(gE2, frame.maxDistance);
-  pF = vec4(gF, frame.invViewport.y * float(frame.shaftsRowStep));  // the row step's rows are k frame rows apart
+  // The row step's rows are k frame rows apart; the refining draw's are the frame's own.
+  pF = vec4(gF, frame.invViewport.y * (kRowRefine ? 1.0 : float(frame.shaftsRowStep)));
   pDpoly = vec4(dpoly, frame.invViewport.x);
   pForward = vec4(frame.forward, frame.tanHalfFovX);
   pRight = vec4(frame.right, frame.tanHalfFovY);

@@ -22,6 +22,7 @@
 #include "passes/conventional_pass.h"
 #include "passes/decompose_pass.h"
 #include "passes/occluder_tiles_pass.h"
+#include "passes/row_refine_pass.h"
 #include "passes/shafts_pass.h"
 #include "passes/surface_pass.h"
 
@@ -56,9 +57,14 @@ struct Renderer::Impl {
   std::shared_ptr<passes::ShaftsPass> shaftsPass;
   std::shared_ptr<passes::CompositePass> compositePass;
   std::unique_ptr<passes::OccluderTilesPass> occluderTilesPass;  // made by the first frame with host occluders
+  std::unique_ptr<passes::RowRefinePass> rowRefinePass;          // made by the first frame the row step refines
   std::unique_ptr<passes::ConventionalPass> conventionalPass;  // created when a scene asks for it
   uint32_t shading = gpu::kShadingFull;  // setTrivialShading / setCrossingCount
   bool colorSampled = true;  // DeviceInfo::colorFormat can be sampled (the row step's own image is of it)
+  // The row step's refinement: a stencil format the device can render with and copy into
+  // (VK_FORMAT_UNDEFINED: none, and a frame that would refine draws every row instead).
+  VkFormat stencilFormat = VK_FORMAT_UNDEFINED;
+  VkImageAspectFlags stencilAspects = 0;
 
   // Bound at binding kBindingDepth when the host gives no depth (the binding is always valid).
   gpu::Image dummyDepth;
@@ -83,6 +89,16 @@ struct Renderer::Impl {
     std::shared_ptr<gpu::Image> shaftRows;
     uint32_t shaftRowsWidth = 0, shaftRowsHeight = 0;
     uint32_t rowStep = 1;  // as recorded
+    // The row step's refinement (render.shafts_row_tolerance > 0): the pixels drawn again at their
+    // own row (an r32f storage image of the frame's size) and the marked tiles with their
+    // summed-area table (kBindingRowTiles; a small placeholder without refinement).
+    bool rowRefine = false;  // as recorded
+    std::shared_ptr<gpu::Image> rowFlags;
+    uint32_t rowFlagsWidth = 0, rowFlagsHeight = 0;
+    std::shared_ptr<gpu::Buffer> rowTiles;
+    uint32_t rowTilesX = 0, rowTilesY = 0;
+    std::shared_ptr<gpu::Buffer> rowStencilBytes;  // kBindingRowStencil
+    std::shared_ptr<gpu::Image> rowStencil;        // the refining draw's stencil attachment (the marks' size)
   };
   std::vector<Slot> slots;
   gpu::GpuTimer timer;
@@ -145,9 +161,11 @@ struct Renderer::Impl {
   void recordBatches(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target, const IrradianceTarget* irradiance,
                      bool conventional);
   void recordShaftRowsLayout(VkCommandBuffer cmd, const Slot& slot, bool forDrawing) const;
+  void recordRowStencil(VkCommandBuffer cmd, const Slot& slot, uint32_t width, uint32_t height) const;
   void recordComposite(VkCommandBuffer cmd, const passes::FrameBuffers& fb, const FrameTarget& target);
   void beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance = nullptr,
-                  VkAttachmentLoadOp load = VK_ATTACHMENT_LOAD_OP_LOAD, float viewportHeight = 0.0f) const;
+                  VkAttachmentLoadOp load = VK_ATTACHMENT_LOAD_OP_LOAD, float viewportHeight = 0.0f,
+                  VkImageView stencil = VK_NULL_HANDLE) const;
   void orderScopes(VkCommandBuffer cmd) const;
 };
 
@@ -172,6 +190,16 @@ void Renderer::Impl::loadDevice() {
   caps.colorFormat = info.colorFormat;
   caps.colorFormatFeatures = fp.optimalTilingFeatures;
   colorSampled = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT) != 0;
+  for (const VkFormat f : {VK_FORMAT_S8_UINT, VK_FORMAT_D24_UNORM_S8_UINT, VK_FORMAT_D32_SFLOAT_S8_UINT, VK_FORMAT_D16_UNORM_S8_UINT}) {
+    VkFormatProperties sp{};
+    fn.vkGetPhysicalDeviceFormatProperties(info.physicalDevice, f, &sp);
+    const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
+    if ((sp.optimalTilingFeatures & need) == need) {
+      stencilFormat = f;
+      stencilAspects = f == VK_FORMAT_S8_UINT ? VK_IMAGE_ASPECT_STENCIL_BIT : VK_IMAGE_ASPECT_DEPTH_BIT | VK_IMAGE_ASPECT_STENCIL_BIT;
+      break;
+    }
+  }
   uint32_t qfCount = 0;
   fn.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &qfCount, nullptr);
   std::vector<VkQueueFamilyProperties> qf(qfCount);
@@ -418,6 +446,8 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
   sv.receivers = sv.objects || s.floor.has_value();
   sv.occluders = occluders;
   sv.irradiance = irradiance && sv.decomposition == 0;
+  sv.rowRefine = rowStep > 1 && s.render.shaftsRowTolerance > 0.0 && sv.decomposition == 0;
+  sv.stencilFormat = sv.rowRefine ? stencilFormat : VK_FORMAT_UNDEFINED;
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
     shaftsPass = std::make_shared<passes::ShaftsPass>(passCtx, info.colorFormat, sv);
@@ -429,6 +459,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
   cv.depth = depth;
   cv.waves = s.surface.waves.size() <= gpu::kMaxHeldWaves ? uint32_t(s.surface.waves.size()) : 0u;
   cv.shaftRows = rowStep > 1;
+  cv.rowRefine = sv.rowRefine;
   if (!compositePass || !(compositePass->variant() == cv)) {
     retire(std::move(compositePass));
     compositePass = std::make_shared<passes::CompositePass>(passCtx, info.colorFormat, cv);
@@ -443,6 +474,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
 uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const {
   const bool volumes = scene.render.method == Method::Proposed && scene.render.decomposition == Decomposition::Volumes;
   if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || !colorSampled) return 1;
+  if (scene.render.shaftsRowTolerance > 0.0 && stencilFormat == VK_FORMAT_UNDEFINED) return 1;  // no refinement: every row
   return height > 0 ? std::min(scene.render.shaftsRowStep, height) : scene.render.shaftsRowStep;
 }
 
@@ -548,6 +580,43 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
       slot.shaftRowsHeight = h;
     }
   }
+  // The refinement: marks of the frame's size and its tiles (the tile buffer stays, a placeholder
+  // of one table entry, when the frame is not refined; the marks go).
+  slot.rowRefine = slot.rowStep > 1 && scene.render.shaftsRowTolerance > 0.0;
+  const uint32_t tilesX = slot.rowRefine ? (frame.color.width + gpu::kRowTile - 1) / gpu::kRowTile : 0,
+                 tilesY = slot.rowRefine ? (frame.color.height + gpu::kRowTile - 1) / gpu::kRowTile : 0;
+  u.rowTolerance = slot.rowRefine ? float(scene.render.shaftsRowTolerance) : 0.0f;
+  u.rowTilesX = tilesX;
+  u.rowTilesY = tilesY;
+  const VkDeviceSize tileBytes = (VkDeviceSize(tilesX) * tilesY + VkDeviceSize(tilesX + 1) * (tilesY + 1)) * sizeof(uint32_t);
+  if (!slot.rowTiles || slot.rowTiles->size() < tileBytes) {
+    retire(std::exchange(slot.rowTiles, std::make_shared<gpu::Buffer>(dev, tileBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                                       gpu::MemoryKind::DeviceLocal, "row tiles")));
+    ++version;
+  }
+  slot.rowTilesX = tilesX;
+  slot.rowTilesY = tilesY;
+  const VkDeviceSize stencilBytes = slot.rowRefine ? VkDeviceSize((frame.color.width + 3) / 4) * 4 * frame.color.height : 16;
+  if (!slot.rowStencilBytes || slot.rowStencilBytes->size() < stencilBytes) {
+    retire(std::exchange(slot.rowStencilBytes, std::make_shared<gpu::Buffer>(dev, stencilBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                                                              gpu::MemoryKind::DeviceLocal, "row stencil bytes")));
+    ++version;
+  }
+  if (!slot.rowRefine && slot.rowFlags) {
+    retire(std::move(slot.rowFlags));
+    retire(std::move(slot.rowStencil));
+    slot.rowFlagsWidth = slot.rowFlagsHeight = 0;
+  }
+  if (slot.rowRefine && (!slot.rowFlags || slot.rowFlagsWidth != frame.color.width || slot.rowFlagsHeight != frame.color.height)) {
+    retire(std::exchange(slot.rowFlags, std::make_shared<gpu::Image>(dev, frame.color.width, frame.color.height, VK_FORMAT_R32_SFLOAT,
+                                                                       VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT,
+                                                                       "row marks")));
+    retire(std::exchange(slot.rowStencil, std::make_shared<gpu::Image>(dev, frame.color.width, frame.color.height, stencilFormat,
+                                                                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                                                         stencilAspects, "row stencil")));
+    slot.rowFlagsWidth = frame.color.width;
+    slot.rowFlagsHeight = frame.color.height;
+  }
   std::memcpy(slot.uniforms.mapped(), &u, sizeof(u));
   slot.volumes = lod.volumes;
   passes::FrameResources res;
@@ -567,6 +636,8 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
     ++version;
   }
   res.occluderTiles = slot.occluderTiles->handle();
+  res.rowTiles = slot.rowTiles->handle();
+  res.rowStencil = slot.rowStencilBytes->handle();
   res.version = version;
   res.depth = frame.depth ? VkDescriptorImageInfo{depthSampler.get(), frame.depth->view, host.depthReadLayout()}
                           : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
@@ -574,10 +645,16 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
                                   : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   res.shaftRows = VkDescriptorImageInfo{depthSampler.get(), slot.rowStep > 1 ? slot.shaftRows->view() : dummyDepth.view(),
                                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  res.rowFlags = slot.rowRefine ? VkDescriptorImageInfo{depthSampler.get(), slot.rowFlags->view(), VK_IMAGE_LAYOUT_GENERAL}
+                                : VkDescriptorImageInfo{depthSampler.get(), dummyDepth.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   surfacePass->updateBindings(frame.slot, res);
   decomposePass->updateBindings(frame.slot, res);
   shaftsPass->updateBindings(frame.slot, res);
   compositePass->updateBindings(frame.slot, res);
+  if (slot.rowRefine) {
+    if (!rowRefinePass) rowRefinePass = std::make_unique<passes::RowRefinePass>(passCtx);
+    rowRefinePass->updateBindings(frame.slot, res);
+  }
   if (frame.occluders) {
     if (!occluderTilesPass) occluderTilesPass = std::make_unique<passes::OccluderTilesPass>(passCtx);
     occluderTilesPass->updateBindings(frame.slot, res);
@@ -632,7 +709,7 @@ void Renderer::Impl::recordCompute(VkCommandBuffer cmd, const passes::FrameBuffe
 // `load` CLEAR clears it to 0 first; `viewportHeight` (0: the target's) maps the frame's rows onto
 // fewer (the row step's target).
 void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, const IrradianceTarget* irradiance,
-                                VkAttachmentLoadOp load, float viewportHeight) const {
+                                VkAttachmentLoadOp load, float viewportHeight, VkImageView stencil) const {
   VkRenderingAttachmentInfo color[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}, {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
   color[0].imageView = target.view;
   color[0].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -646,6 +723,14 @@ void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, 
   ri.layerCount = 1;
   ri.colorAttachmentCount = irradiance ? 2 : 1;
   ri.pColorAttachments = color;
+  VkRenderingAttachmentInfo st{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  if (stencil) {  // the row step's refining draw: its marks, tested and kept
+    st.imageView = stencil;
+    st.imageLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    st.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+    st.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    ri.pStencilAttachment = &st;
+  }
   const VkViewport vp{0, 0, float(target.width), viewportHeight > 0.0f ? viewportHeight : float(target.height), 0, 1};
   const VkRect2D sc{{0, 0}, {target.width, target.height}};
   fn.vkCmdBeginRendering(cmd, &ri);
@@ -684,6 +769,12 @@ void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffe
     rowTarget.height = slot.shaftRowsHeight;
     recordShaftRowsLayout(cmd, slot, true);
   }
+  if (rows && slot.rowRefine) {  // the marks' layout for every draw of the frame (its contents are rewritten)
+    const VkImageMemoryBarrier2 ib =
+        gpu::imageBarrier(slot.rowFlags->handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
+                          VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_NONE);
+    gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
+  }
   if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Raster);
   if (slot.statistics) fn.vkCmdBeginQuery(cmd, slot.statistics.get(), 0, 0);
   for (uint32_t b = 0; b < (conventional ? 1 : batches); ++b) {
@@ -699,9 +790,49 @@ void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffe
     fn.vkCmdEndRendering(cmd);
   }
   if (rows) recordShaftRowsLayout(cmd, slot, false);
+  // The refinement: the marks from the drawn rows, then the marked pixels drawn at their own rows
+  // onto the host's target (where every row would have drawn them). A frame of several batches
+  // emits each again (the vertex buffer holds the last one).
+  if (rows && slot.rowRefine) {
+    rowRefinePass->record(cmd, fb.slot, slot.rowFlags->handle(), slot.rowTiles->handle(), slot.rowStencilBytes->handle(), target.width,
+                          target.height, slot.rowTilesX, slot.rowTilesY);
+    recordRowStencil(cmd, slot, target.width, target.height);
+    for (uint32_t b = 0; b < batches; ++b) {
+      if (batches > 1) {
+        orderScopes(cmd);
+        decomposePass->recordEmit(cmd, fb, b, capacity);
+      }
+      beginScope(cmd, target, nullptr, VK_ATTACHMENT_LOAD_OP_LOAD, 0.0f, slot.rowStencil->view());
+      shaftsPass->record(cmd, fb, b, true);
+      fn.vkCmdEndRendering(cmd);
+    }
+  }
   if (slot.statistics) fn.vkCmdEndQuery(cmd, slot.statistics.get(), 0);
   slot.statisticsRecorded = bool(slot.statistics);
   if (timestamps) timer.end(cmd, fb.slot, gpu::GpuTimer::Raster);
+}
+
+// The refining draw's stencil: the marks' bytes copied in (every texel; the aspects of a combined
+// format move together), then read by the early stencil test.
+void Renderer::Impl::recordRowStencil(VkCommandBuffer cmd, const Slot& slot, uint32_t width, uint32_t height) const {
+  const VkBufferMemoryBarrier2 bytes = gpu::bufferBarrier(slot.rowStencilBytes->handle(), VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                                          VK_ACCESS_2_TRANSFER_READ_BIT);
+  const VkImageMemoryBarrier2 toCopy = gpu::imageBarrier(slot.rowStencil->handle(), stencilAspects, VK_IMAGE_LAYOUT_UNDEFINED,
+                                                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT,
+                                                         VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  gpu::cmdBarriers(dev, cmd, &bytes, 1, &toCopy, 1);
+  VkBufferImageCopy region{};
+  region.bufferRowLength = (width + 3) / 4 * 4;
+  region.bufferImageHeight = height;
+  region.imageSubresource = {VK_IMAGE_ASPECT_STENCIL_BIT, 0, 0, 1};
+  region.imageExtent = {width, height, 1};
+  fn.vkCmdCopyBufferToImage(cmd, slot.rowStencilBytes->handle(), slot.rowStencil->handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+  const VkImageMemoryBarrier2 toTest = gpu::imageBarrier(slot.rowStencil->handle(), stencilAspects, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                                         VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT,
+                                                         VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
+  gpu::cmdBarriers(dev, cmd, nullptr, 0, &toTest, 1);
 }
 
 // The row step's target: to a colour attachment before the shafts (its last use, the previous

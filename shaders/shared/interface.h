@@ -117,10 +117,16 @@ LIGHTSHAFTS_CONST float kSurfaceSearchSlack = 1.0e-4;
 #define LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE 64
 #define LIGHTSHAFTS_SCAN_GROUP_SIZE 1024
 #define LIGHTSHAFTS_OCCLUDER_TILES_GROUP_SIZE 64
+#define LIGHTSHAFTS_ROW_REFINE_GROUP_SIZE 8
 LIGHTSHAFTS_CONST uint kSurfaceGroupSize = LIGHTSHAFTS_SURFACE_GROUP_SIZE;
 LIGHTSHAFTS_CONST uint kDecomposeGroupSize = LIGHTSHAFTS_DECOMPOSE_GROUP_SIZE;
 LIGHTSHAFTS_CONST uint kScanGroupSize = LIGHTSHAFTS_SCAN_GROUP_SIZE;
 LIGHTSHAFTS_CONST uint kOccluderTilesGroupSize = LIGHTSHAFTS_OCCLUDER_TILES_GROUP_SIZE;
+LIGHTSHAFTS_CONST uint kRowRefineGroupSize = LIGHTSHAFTS_ROW_REFINE_GROUP_SIZE;  // row_refine.comp: 8 x 8 pixels
+// The row step's refinement (render.shafts_row_tolerance): the frame's pixels in square tiles of
+// this side, a tile marked where one of its pixels is drawn again (row_refine.comp), so that the
+// refining draw (volumes.vert) drops every hull triangle whose bounding box meets no marked tile.
+LIGHTSHAFTS_CONST uint kRowTile = 8;
 // Host occluders: the map's texels are summarised per square tile of this side (the least depth in
 // it, occluder_tiles.comp), so a segment's walk skips the tiles it passes in front of.
 LIGHTSHAFTS_CONST uint kOccluderTile = 16;
@@ -141,6 +147,17 @@ LIGHTSHAFTS_CONST uint kBindingOccluderTiles = 11;  // float[tiles]: each kOcclu
 // sampler2D of the shafts drawn at every render.shafts_row_step-th row (per slot; the composite
 // interpolates them between the rows; the placeholder when every row is drawn).
 LIGHTSHAFTS_CONST uint kBindingShaftRows = 12;
+// The row step's refinement (per slot): an r32f image of the frame's size, 1 where the pixel's
+// shafts are drawn again at its own row (the drawn rows' curvature says the interpolation there
+// errs by more than render.shafts_row_tolerance), 0 where the composite interpolates (a storage
+// image in row_refine.comp, sampled by volumes.frag and the composite); and the marked tiles
+// (kRowTile): uint[tilesX * tilesY] marks, then their summed-area table uint[(tilesX + 1) * (tilesY + 1)].
+LIGHTSHAFTS_CONST uint kBindingRowFlags = 13;
+LIGHTSHAFTS_CONST uint kBindingRowTiles = 14;
+// The same marks as bytes (uint[ceil(width / 4) * height], four pixels a word), copied into the
+// refining draw's stencil attachment: lavapipe skips a block of fragments that an early stencil
+// test rejects, where a discard (or any branch) in the shader still runs the shader.
+LIGHTSHAFTS_CONST uint kBindingRowStencil = 15;
 
 // LodVolumeGpu.block of a volume that is one triangle of a grid cell (its flux needs no scale).
 LIGHTSHAFTS_CONST uint kLodFineVolume = 0xffffffffu;
@@ -169,6 +186,8 @@ LIGHTSHAFTS_CONST uint kSpecHasOccluders = 9;  // volumes.frag: a host occluder 
 LIGHTSHAFTS_CONST uint kSpecRarePieces = 10;   // volumes.vert/.frag: this draw is of the rare pieces (the eye in or on them, folded)
 LIGHTSHAFTS_CONST uint kSpecWaveCount = 11;    // composite.frag: the scene's wave count when at most kMaxHeldWaves, else 0
 LIGHTSHAFTS_CONST uint kSpecShaftRows = 12;    // composite.frag: the shafts were drawn at every shaftsRowStep-th row: add them, interpolated
+LIGHTSHAFTS_CONST uint kSpecRowRefine = 13;    // volumes.vert/.frag: the refining draw (marked pixels only); composite.frag: marked pixels are not interpolated
+LIGHTSHAFTS_CONST uint kSpecRowRefineStage = 14;  // row_refine.comp: 0 marks pixels and tiles, 1 sums the tiles
 // The composite pass holds up to this many waves in registers (their wave vectors computed once per
 // pixel) for its surface search: a storage-buffer read in the fragment stage is a per-lane loop on
 // lavapipe, and the search evaluates the height field up to 120 times per pixel.
@@ -202,7 +221,7 @@ struct FrameUniforms {
   // LodVolumeGpu[v] (volumeCount of them), 0 = the grid's two triangles per cell; coarse blocks.
   uint lodIndexed;     uint lodBlocks;          uint foldPreimages;   uint shaftsRowStep;  // (above); render.fold_preimages 0/1; the row step the shafts are drawn at (1: every row)
   vec3 floorAlbedo;    float floorDepth;        // the floor z = -floorDepth (0: none) and its albedo (rgb)
-  uint objectCount;    uint objectPad0;         uint objectPad1;      uint objectPad2;  // scene.objects (<= kMaxObjects)
+  uint objectCount;    float rowTolerance;      uint rowTilesX;       uint rowTilesY;  // scene.objects (<= kMaxObjects); render.shafts_row_tolerance (0: no refinement); the frame in kRowTile tiles
   // Object i: objectShape[i] = (min, kObjectBox), (centre, kObjectSphere) or (bounding box min,
   // kObjectMesh); objectSize[i] = (max, 0), (radius, 0, 0, 0) or (bounding box max, first triangle);
   // objectAlbedo[i] = (albedo, 0) or, for a mesh, (albedo, triangle count). The mesh's two numbers

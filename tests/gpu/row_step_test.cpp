@@ -9,15 +9,37 @@
 
 #include "gpu_fixture.h"
 #include "image_stats.h"
+#include "tool_run.h"
 
 namespace lightshafts::testing {
 namespace {
 
-// The default scene, small, with its ambient light and sky (the composite adds them at every row).
-Scene rows(uint32_t step) {
+// The default scene, small, with its ambient light and sky (the composite adds them at every row);
+// `tolerance`: render.shafts_row_tolerance (0: the interpolation alone, no pixel drawn again).
+Scene rows(uint32_t step, double tolerance = 0.0) {
   Scene s = smallDefaultScene(160, 120, 65);
   s.render.shaftsRowStep = step;
+  s.render.shaftsRowTolerance = tolerance;
   return s;
+}
+
+// Choppy water (docs/scenes/choppy.json), small: caustics sharp in every direction near the sun.
+Scene choppy(uint32_t step, double tolerance) {
+  Scene s = loadScene((dataDir().parent_path().parent_path() / "docs" / "scenes" / "choppy.json").string());
+  s.camera.width = 160;
+  s.camera.height = 120;
+  s.surface.resolution = 65;
+  s.render.shaftsRowStep = step;
+  s.render.shaftsRowTolerance = tolerance;
+  return s;
+}
+
+// The pixels in which two images differ.
+double differingFraction(const ImageRgb& a, const ImageRgb& b) {
+  size_t n = 0;
+  for (size_t p = 0; p < size_t(a.width) * a.height; ++p)
+    n += a.rgb[3 * p] != b.rgb[3 * p] || a.rgb[3 * p + 1] != b.rgb[3 * p + 1] || a.rgb[3 * p + 2] != b.rgb[3 * p + 2];
+  return double(n) / (double(a.width) * a.height);
 }
 
 double maxValue(const ImageRgb& im) {
@@ -93,6 +115,7 @@ TEST_F(GpuTest, RowStepKeepsTheBottomRowsAtAnyHeight) {
   for (const auto& [height, k] : cases) {
     Scene one = smallDefaultScene(101, height, 33), step = one;
     step.render.shaftsRowStep = k;
+    step.render.shaftsRowTolerance = 0.0;
     const HeadlessContext::Frame a = renderGpu(step), b = renderGpu(one);
     const uint32_t w = b.image.width;
     for (uint32_t j = height >= 3 ? height - 3 : 0; j < height; ++j) {
@@ -126,6 +149,46 @@ TEST_F(GpuTest, RowStepDrawsEveryRowWithAHostDepth) {
   const HeadlessContext::Frame a = renderGpu(two, 1, &depth), b = renderGpu(one, 1, &depth);
   EXPECT_EQ(a.stats.shaftsRowStep, 1u);
   EXPECT_TRUE(a.image.rgb == b.image.rgb);
+}
+
+// ---- the refinement (render.shafts_row_tolerance) --------------------------------------------------
+// A tolerance so small that every pixel whose drawn rows curve at all is drawn again at its own row:
+// the frame is the one of every row (the refining draw's hulls, order and blending are every row's;
+// the unmarked pixels are those where the rows are flat, which the interpolation reproduces).
+TEST_F(GpuTest, RowRefinementAtATinyToleranceDrawsEveryRow) {
+  for (uint32_t k : {3u, 4u}) {
+    const ImageRgb full = renderGpu(rows(1)).image, refined = renderGpu(rows(k, 1e-12)).image;
+    const ErrorStats st = compareImages(refined, full, 0.01);
+    EXPECT_LE(st.relRmse, 1e-6) << "k " << k << ": " << st.describe();
+    EXPECT_LE(differingFraction(refined, full), 0.01) << "k " << k;
+  }
+}
+
+// On choppy water the interpolation alone errs where the caustics near the sun are sharp (2-3 % at
+// 640 x 480); the refinement draws those pixels again. It changes only the pixels it marks (the
+// others are the interpolation's, bit for bit), and it brings the error down. Measured at 160 x 120,
+// 65^2, k = 4 (the caustics are thinner in pixels than at 640 x 480): the interpolation 6.8 %
+// relative RMSE against every row, refined at 0.02 0.80 %, 41 % of the pixels drawn again.
+TEST_F(GpuTest, RowRefinementBoundsTheInterpolationsError) {
+  const ImageRgb full = renderGpu(choppy(1, 0.0)).image;
+  const ImageRgb plain = renderGpu(choppy(4, 0.0)).image, refined = renderGpu(choppy(4, 0.02)).image;
+  const ErrorStats a = compareImages(plain, full, 0.01), b = compareImages(refined, full, 0.01);
+  EXPECT_LE(b.relRmse, 0.5 * a.relRmse) << "interpolated " << a.describe() << "; refined " << b.describe();
+  EXPECT_LE(b.relRmse, 0.012) << b.describe();
+  const double changed = differingFraction(refined, plain);
+  EXPECT_GT(changed, 0.005);  // some pixels were drawn again ...
+  EXPECT_LT(changed, 0.6);    // ... not all
+  // Every changed pixel is the full frame's own (drawn at its row).
+  const double peak = maxValue(full);
+  double worst = 0.0;
+  for (size_t i = 0; i < refined.rgb.size(); ++i)
+    if (refined.rgb[i] != plain.rgb[i]) worst = std::max(worst, std::abs(double(refined.rgb[i]) - double(full.rgb[i])) / peak);
+  EXPECT_LE(worst, 1e-5) << worst;
+}
+
+TEST_F(GpuTest, RowRefinementIsDeterministic) {
+  const ImageRgb a = renderGpu(choppy(4, 0.02)).image, b = renderGpu(choppy(4, 0.02)).image;
+  EXPECT_TRUE(a.rgb == b.rgb);
 }
 
 }  // namespace

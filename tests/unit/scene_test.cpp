@@ -281,6 +281,8 @@ const std::map<std::string, BadCase>& badCases() {
       {"negative_lod_pixels.json", {"render.lod_pixels: must be in [0, 10000] pixels", "got -1"}},
       {"large_lod_attenuation.json", {"render.lod_attenuation: must be in [0, 10]", "got 11"}},
       {"shafts_row_step_too_large.json", {"render.shafts_row_step: must be an integer in [1, 8]", "got 9"}},
+      {"shafts_row_tolerance_too_large.json", {"render.shafts_row_tolerance: must be in [0, 1]", "got 2"}},
+      {"shafts_row_tolerance_not_a_number.json", {"render.shafts_row_tolerance: expected a number", "\"fine\""}},
       {"shafts_row_step_with_floor.json", {"render.shafts_row_step: 2 interpolates the shafts between rows", "use 1 with a floor or objects"}},
       {"floor_above_the_waves.json", {"floor.depth: must be below the lowest possible surface point", "add up to 0.5 m"}},
       {"floor_albedo_above_one.json", {"floor.albedo: must be in [0, 1] in every channel", "1.5"}},

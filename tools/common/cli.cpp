@@ -36,6 +36,11 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
                  "default; 2 draws about half the fragments for 0.2 % relative RMSE on the default frame; no floor or objects; "
                  "overrides render.shafts_row_step)")
       ->check(CLI::Range(1, 8));
+  app.add_option("--shafts-row-tolerance", opt.shaftsRowTolerance,
+                 "Row step: draw the pixels between drawn rows again at their own rows where the drawn rows' curvature says the "
+                 "interpolation errs by more than this fraction of their light (0: none; default 0.02; overrides "
+                 "render.shafts_row_tolerance)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--quadrature", opt.quadrature, "Proposed method's per-fragment integral: closed_form | gauss2 | gauss4");
   app.add_option("--segments", opt.segments, "Proposed method: minimum pieces per volume along its rays (>= 1; more are added where needed)");
   app.add_option("--shape-tolerance", opt.shapeTolerance, "Proposed method: split pieces where the rays spread by more than this x triangle size (render.shape_tolerance)");
@@ -91,6 +96,7 @@ void applyOverrides(const RenderOptions& opt, Scene& s) {
   if (opt.lodPixels) s.render.lodPixels = *opt.lodPixels;
   if (opt.lodAttenuation) s.render.lodAttenuation = *opt.lodAttenuation;
   if (opt.shaftsRowStep) s.render.shaftsRowStep = *opt.shaftsRowStep;
+  if (opt.shaftsRowTolerance) s.render.shaftsRowTolerance = *opt.shaftsRowTolerance;
   if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
   if (!opt.method.empty()) s.render.method = parseMethod(opt.method);
   if (!opt.quadrature.empty()) s.render.quadrature = parseQuadrature(opt.quadrature);

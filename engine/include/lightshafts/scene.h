@@ -164,6 +164,10 @@ struct Render {
   // without floor and objects; a frame with a host depth, occluders or irradiance output is drawn
   // at every row (FrameStats::shaftsRowStep says what was drawn); the reference ignores it.
   uint32_t shaftsRowStep = 1;
+  // At a row step, the pixels between drawn rows where the drawn rows' second difference down the
+  // column says the linear interpolation errs by more than this fraction of their light are drawn
+  // again at their own row (a second, refining draw of the shafts over those pixels only); 0: none.
+  double shaftsRowTolerance = 0.02;
 };
 
 struct Scene {

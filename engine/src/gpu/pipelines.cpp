@@ -83,6 +83,11 @@ OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache
   VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
   ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
   VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+  if (desc.stencilFormat != VK_FORMAT_UNDEFINED) {
+    ds.stencilTestEnable = VK_TRUE;
+    ds.front = {VK_STENCIL_OP_KEEP, VK_STENCIL_OP_KEEP, VK_STENCIL_OP_KEEP, VK_COMPARE_OP_EQUAL, 0xff, 0, 1};
+    ds.back = ds.front;
+  }
   VkPipelineColorBlendAttachmentState att{};
   att.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT;
   if (desc.additive) {
@@ -107,6 +112,7 @@ OwnedPipeline createGraphicsPipeline(const DeviceRef& dev, VkPipelineCache cache
   VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
   ri.colorAttachmentCount = desc.colorAttachments;
   ri.pColorAttachmentFormats = formats;
+  ri.stencilAttachmentFormat = desc.stencilFormat;
 
   VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
   ci.pNext = &ri;

@@ -26,6 +26,9 @@ struct GraphicsPipelineDesc {
   VkFormat colorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
   uint32_t colorAttachments = 1;  // all of colorFormat, all blended alike (2: the shafts with the host's irradiance output)
   bool additive = true;  // ONE + ONE on colour, alpha untouched
+  // A stencil attachment of this format (VK_FORMAT_UNDEFINED: none): fragments pass where it holds
+  // 1 (the row step's refining draw; nothing written to it).
+  VkFormat stencilFormat = VK_FORMAT_UNDEFINED;
   // Optional vertex input (empty: vertex pulling from storage buffers).
   std::vector<VkVertexInputBindingDescription> vertexBindings;
   std::vector<VkVertexInputAttributeDescription> vertexAttributes;

@@ -72,6 +72,7 @@ namespace lightshafts::gpu {
   X(vkCmdSetScissor)                    \
   X(vkCmdFillBuffer)                    \
   X(vkCmdCopyBuffer)                    \
+  X(vkCmdCopyBufferToImage)             \
   X(vkCmdUpdateBuffer)
 
 // ---- a host, besides -------------------------------------------------------------------------------
@@ -117,8 +118,7 @@ namespace lightshafts::gpu {
   X(vkCreateSemaphore)                       \
   X(vkDestroySemaphore)                      \
   X(vkCmdClearColorImage)                    \
-  X(vkCmdCopyImageToBuffer)                  \
-  X(vkCmdCopyBufferToImage)
+  X(vkCmdCopyImageToBuffer)
 
 // With VK_KHR_swapchain (a window).
 #define LIGHTSHAFTS_SWAPCHAIN_FUNCTIONS(X) \

@@ -64,6 +64,8 @@ VkBuffer bufferAt(const FrameResources& res, uint32_t binding) {
     case gpu::kBindingLodScale: return res.lodScale;
     case gpu::kBindingObjectTriangles: return res.objectTriangles;
     case gpu::kBindingOccluderTiles: return res.occluderTiles;
+    case gpu::kBindingRowTiles: return res.rowTiles;
+    case gpu::kBindingRowStencil: return res.rowStencil;
     default: return VK_NULL_HANDLE;
   }
 }
@@ -81,7 +83,7 @@ void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
   infos.reserve(uses_.size());  // stable addresses for the writes below
   std::vector<VkWriteDescriptorSet> writes;
   for (const BindingUse& u : uses_) {
-    const bool image = u.type == VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    const bool image = u.type == VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER || u.type == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
     if (!image && !buffers) continue;
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = slot.set;
@@ -89,7 +91,10 @@ void PassBindings::update(uint32_t slotIndex, const FrameResources& res) {
     w.descriptorCount = 1;
     w.descriptorType = u.type;
     if (image) {
-      w.pImageInfo = u.binding == gpu::kBindingOccluders ? &res.occluders : u.binding == gpu::kBindingShaftRows ? &res.shaftRows : &res.depth;
+      w.pImageInfo = u.binding == gpu::kBindingOccluders   ? &res.occluders
+                     : u.binding == gpu::kBindingShaftRows ? &res.shaftRows
+                     : u.binding == gpu::kBindingRowFlags  ? &res.rowFlags
+                                                           : &res.depth;
     } else {
       infos.push_back({bufferAt(res, u.binding), 0, VK_WHOLE_SIZE});
       w.pBufferInfo = &infos.back();

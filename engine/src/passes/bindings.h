@@ -32,10 +32,13 @@ struct FrameResources {
   VkBuffer lodScale = VK_NULL_HANDLE;    // kBindingLodScale
   VkBuffer objectTriangles = VK_NULL_HANDLE;  // kBindingObjectTriangles
   VkBuffer occluderTiles = VK_NULL_HANDLE;    // kBindingOccluderTiles (per slot)
+  VkBuffer rowTiles = VK_NULL_HANDLE;         // kBindingRowTiles (per slot; a placeholder without refinement)
+  VkBuffer rowStencil = VK_NULL_HANDLE;       // kBindingRowStencil (per slot; the same placeholder)
   uint64_t version = 0;
   VkDescriptorImageInfo depth{};       // kBindingDepth: the host's depth or the placeholder
   VkDescriptorImageInfo occluders{};   // kBindingOccluders: the host's occluder depth or the placeholder
   VkDescriptorImageInfo shaftRows{};   // kBindingShaftRows: the shafts drawn at a row step, or the placeholder
+  VkDescriptorImageInfo rowFlags{};    // kBindingRowFlags: the row step's refinement marks (GENERAL), or the placeholder
 };
 
 class PassBindings {

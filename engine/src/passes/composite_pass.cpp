@@ -13,6 +13,7 @@ constexpr BindingUse kBindings[] = {
     {gpu::kBindingDepth, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
     {gpu::kBindingObjectTriangles, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_FRAGMENT_BIT},
     {gpu::kBindingShaftRows, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {gpu::kBindingRowFlags, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
 };
 }  // namespace
 
@@ -25,7 +26,8 @@ CompositePass::CompositePass(const PassContext& ctx, VkFormat colorFormat, const
                     {gpu::kSpecHasAmbient, variant.ambient ? 1u : 0u},
                     {gpu::kSpecHasDepth, variant.depth ? 1u : 0u},
                     {gpu::kSpecWaveCount, variant.waves},
-                    {gpu::kSpecShaftRows, variant.shaftRows ? 1u : 0u}};
+                    {gpu::kSpecShaftRows, variant.shaftRows ? 1u : 0u},
+                    {gpu::kSpecRowRefine, variant.rowRefine ? 1u : 0u}};
   d.colorFormat = colorFormat;
   pipeline_ = gpu::createGraphicsPipeline(*ctx.dev, ctx.cache, bindings_.layout(), d);
 }

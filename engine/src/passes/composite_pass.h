@@ -14,6 +14,7 @@ struct CompositeVariant {
   bool depth = false;  // host depth bound: the ray ends at the scene depth
   uint32_t waves = 0;  // the scene's wave count where at most gpu::kMaxHeldWaves (held in registers), else 0
   bool shaftRows = false;  // the shafts were drawn at a row step (kBindingShaftRows): add them, interpolated
+  bool rowRefine = false;  // ... and refined (kBindingRowFlags): the marked pixels are not interpolated
   bool operator==(const CompositeVariant&) const = default;
 };
 

@@ -26,14 +26,17 @@ struct ShaftsVariant {
   bool receivers = false;   // a floor or objects present (volumes.frag: view rays may end on them)
   bool occluders = false;   // a host occluder depth bound (volumes.frag: the host's shadows)
   bool irradiance = false;  // the host's irradiance output (a second colour attachment; volumes only)
+  bool rowRefine = false;   // volumes at a row step with refinement: also the refining draw's pipelines
+  VkFormat stencilFormat = VK_FORMAT_UNDEFINED;  // ... whose stencil attachment holds the marks
   bool operator==(const ShaftsVariant&) const = default;
 };
 
 class ShaftsPass {
  public:
   ShaftsPass(const PassContext& ctx, VkFormat colorFormat, const ShaftsVariant& variant);
-  // Draws batch `batch` (its indirect arguments in the counters buffer).
-  void record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch) const;
+  // Draws batch `batch` (its indirect arguments in the counters buffer); `refine`: the row step's
+  // refining draw (the marked pixels only; variant().rowRefine).
+  void record(VkCommandBuffer cmd, const FrameBuffers& fb, uint32_t batch, bool refine = false) const;
   const ShaftsVariant& variant() const { return variant_; }
   void updateBindings(uint32_t slot, const FrameResources& res) { bindings_.update(slot, res); }
 
@@ -43,6 +46,7 @@ class ShaftsPass {
   PassBindings bindings_;
   gpu::OwnedPipeline pipeline_;      // tetrahedra; volumes: the common pieces
   gpu::OwnedPipeline rarePipeline_;  // volumes: the rare pieces (none for tetrahedra)
+  gpu::OwnedPipeline refinePipeline_, refineRarePipeline_;  // the same for the row step's refining draw
 };
 
 }  // namespace lightshafts::passes

@@ -510,7 +510,7 @@ void parseObjects(const Json& j, const std::string& baseDirectory, std::vector<S
 void parseRender(const Json& j, Render& r) {
   const std::string path = "render";
   expectObject(j, path);
-  checkKeys(j, path, {"max_distance", "tolerance", "method", "decomposition", "quadrature", "level_of_detail", "lod_pixels", "lod_attenuation", "split_foci", "fold_preimages", "shape_tolerance", "focus_tolerance", "segments", "slabs", "shafts_row_step"});
+  checkKeys(j, path, {"max_distance", "tolerance", "method", "decomposition", "quadrature", "level_of_detail", "lod_pixels", "lod_attenuation", "split_foci", "fold_preimages", "shape_tolerance", "focus_tolerance", "segments", "slabs", "shafts_row_step", "shafts_row_tolerance"});
   if (const Json* v = member(j, "max_distance")) r.maxDistance = readNumber(*v, child(path, "max_distance"));
   if (const Json* v = member(j, "tolerance")) r.tolerance = readNumber(*v, child(path, "tolerance"));
   if (const Json* v = member(j, "method")) r.method = readEnum<Method>(*v, child(path, "method"), "method");
@@ -542,6 +542,7 @@ void parseRender(const Json& j, Render& r) {
     checkCountRange(child(path, "shafts_row_step"), n.value, 1, kMaxShaftsRowStep);
     r.shaftsRowStep = static_cast<uint32_t>(n.value);
   }
+  if (const Json* v = member(j, "shafts_row_tolerance")) r.shaftsRowTolerance = readNumber(*v, child(path, "shafts_row_tolerance"));
 }
 
 }  // namespace

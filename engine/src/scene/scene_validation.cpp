@@ -415,6 +415,7 @@ void validateRender(const Render& r) {
   checkCountRange("render.segments", r.segments, 1, kMaxSegments);
   checkCountRange("render.slabs", r.slabs, 1, kMaxSlabs);
   checkCountRange("render.shafts_row_step", r.shaftsRowStep, 1, kMaxShaftsRowStep);
+  checkInterval("render.shafts_row_tolerance", r.shaftsRowTolerance, 0.0, true, 1.0, true, "");
 }
 
 }  // namespace

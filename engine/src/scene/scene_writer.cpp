@@ -135,6 +135,7 @@ OJson renderJson(const Render& r) {
   render["segments"] = r.segments;
   render["slabs"] = r.slabs;
   render["shafts_row_step"] = r.shaftsRowStep;
+  render["shafts_row_tolerance"] = r.shaftsRowTolerance;
   return render;
 }
 
