@@ -7,7 +7,7 @@
 # docs/data without measuring. PYTHON: the python3 with matplotlib (default python3).
 set -euo pipefail
 build=${1:-build}; out=${2:-bench-results}
-steps=${STEPS:-"paper scaling pareto lod lodpaper attenuation rowstep batches figures"}
+steps=${STEPS:-"paper scaling pareto lod lodpaper attenuation rowstep rowrefine batches figures"}
 mkdir -p "$out" "$out/ref-cache"
 b="$build/bin/lightshafts-bench"
 plot() { "${PYTHON:-python3}" tools/plot.py "$@"; }
@@ -44,16 +44,20 @@ for step in $steps; do
       --accuracy --reference-cache "$out/ref-cache" | tee "$out/lod-attenuation-fine.txt"
     "$b" --preset default,calm,choppy,lookup,far --width 320 --height 240 --sweep lod_pixels=0,16 --sweep lod_attenuation=0,1,2 \
       --warmup 1 --reps 2 --crossings --accuracy --reference-cache "$out/ref-cache" | tee "$out/lod-attenuation-scenes.txt" ;;
-  rowstep)  # the row step: the default and the paper frame (lod_pixels x shafts_row_step), and per scene at 640x480
-    "$b" --sweep lod_pixels=0,16,32 --sweep shafts_row_step=1,2,3,4 --warmup 1 --reps 2 --accuracy \
+  rowstep)  # the row step's interpolation alone: the default and the paper frame (lod_pixels x shafts_row_step), per scene at 640x480
+    "$b" --sweep lod_pixels=0,16,32 --sweep shafts_row_step=1,2,3,4 --sweep shafts_row_tolerance=0 --warmup 1 --reps 2 --accuracy \
       --reference-cache "$out/ref-cache" --json "$out/row-step.json" | tee "$out/row-step.txt"
-    "$b" --resolution 256 --sweep lod_pixels=0,16,24,32 --sweep shafts_row_step=1,2,4 --warmup 1 --reps 2 --accuracy \
-      --reference-cache "$out/ref-cache" --json "$out/row-step-paper.json" | tee "$out/row-step-paper.txt"
-    "$b" --preset calm,choppy,lookup,far --sweep shafts_row_step=1,2,4 --warmup 1 --reps 2 --crossings --accuracy \
+    "$b" --resolution 256 --sweep lod_pixels=0,16,24,32 --sweep shafts_row_step=1,2,4 --sweep shafts_row_tolerance=0 --warmup 1 --reps 2 \
+      --accuracy --reference-cache "$out/ref-cache" --json "$out/row-step-paper.json" | tee "$out/row-step-paper.txt"
+    "$b" --preset calm,choppy,lookup,far --sweep shafts_row_step=1,2,4 --sweep shafts_row_tolerance=0 --warmup 1 --reps 2 --crossings --accuracy \
       --reference-cache "$out/ref-cache" --json "$out/row-step-scenes.json" | tee "$out/row-step-scenes.txt"
     cp "$out/row-step.json" docs/data/bench-row-step.json
     cp "$out/row-step-paper.json" docs/data/bench-row-step-paper.json
     cp "$out/row-step-scenes.json" docs/data/bench-row-step-scenes.json ;;
+  rowrefine)  # the row step's refinement (shafts_row_tolerance) on the five scenes at 640x480
+    "$b" --preset default,calm,choppy,lookup,far --sweep shafts_row_step=1,2,4 --sweep shafts_row_tolerance=0,0.02 --warmup 1 --reps 1 \
+      --accuracy --reference-cache "$out/ref-cache" --json "$out/row-refine-scenes.json" | tee "$out/row-refine-scenes.txt"
+    cp "$out/row-refine-scenes.json" docs/data/bench-row-refine-scenes.json ;;
   batches)  # the cost of splitting the paper-size frame into more batches (interleaved A/B)
     "$b" --resolution 256 --warmup 1 --reps 3 --compare vertex_budget=128 vertex_budget=32 \
       --json "$out/batches.json" | tee "$out/batches.txt" ;;
@@ -72,6 +76,6 @@ for step in $steps; do
       --title "Paper frame (256², 640 × 480): lod_pixels × shafts_row_step"
     plot paper-table docs/data/paper-table.tsv docs/images/paper-table.png \
       --title "The conventional method (K slabs) against the proposed method (default scene, 256² grid)" ;;
-  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, attenuation, rowstep, batches, figures)" >&2; exit 2 ;;
+  *) echo "unknown step $step (paper, scaling, pareto, lod, lodpaper, attenuation, rowstep, rowrefine, batches, figures)" >&2; exit 2 ;;
   esac
 done

@@ -162,7 +162,8 @@ struct Render {
   // thin shafts run roughly down the image where the sun is above or below it: 2 draws about half
   // the fragments for 0.2 % relative RMSE on the default frame (docs/accuracy.md). Needs a scene
   // without floor and objects; a frame with a host depth, occluders or irradiance output is drawn
-  // at every row (FrameStats::shaftsRowStep says what was drawn); the reference ignores it.
+  // at every row (FrameStats::shaftsRowStep says what was drawn); the reference ignores it. The
+  // figures above are the interpolation alone (shaftsRowTolerance 0).
   uint32_t shaftsRowStep = 1;
   // At a row step, the pixels between drawn rows where the drawn rows' second difference down the
   // column says the linear interpolation errs by more than this fraction of their light are drawn
