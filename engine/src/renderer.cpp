@@ -474,8 +474,13 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
 uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const {
   const bool volumes = scene.render.method == Method::Proposed && scene.render.decomposition == Decomposition::Volumes;
   if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || !colorSampled) return 1;
-  if (scene.render.shaftsRowTolerance > 0.0 && stencilFormat == VK_FORMAT_UNDEFINED) return 1;  // no refinement: every row
-  return height > 0 ? std::min(scene.render.shaftsRowStep, height) : scene.render.shaftsRowStep;
+  uint32_t k = scene.render.shaftsRowStep;
+  if (k == Render::kAutoRowStep) {  // waves without floor and objects, refined; else every row
+    const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
+    k = waves && !scene.floor && scene.objects.empty() && scene.render.shaftsRowTolerance > 0.0 ? Render::kAutoRowStepWaves : 1;
+  }
+  if (k > 1 && scene.render.shaftsRowTolerance > 0.0 && stencilFormat == VK_FORMAT_UNDEFINED) return 1;  // no refinement: every row
+  return height > 0 ? std::min(k, height) : k;
 }
 
 // The rows drawn at row step k of a frame `height` rows tall: those whose centre, (i + 1/2) k, lies
@@ -772,7 +777,8 @@ void Renderer::Impl::recordBatches(VkCommandBuffer cmd, const passes::FrameBuffe
   if (rows && slot.rowRefine) {  // the marks' layout for every draw of the frame (its contents are rewritten)
     const VkImageMemoryBarrier2 ib =
         gpu::imageBarrier(slot.rowFlags->handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
-                          VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_NONE);
+                          VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
   }
   if (timestamps) timer.begin(cmd, fb.slot, gpu::GpuTimer::Raster);
@@ -840,12 +846,14 @@ void Renderer::Impl::recordRowStencil(VkCommandBuffer cmd, const Slot& slot, uin
 void Renderer::Impl::recordShaftRowsLayout(VkCommandBuffer cmd, const Slot& slot, bool forDrawing) const {
   const VkImageMemoryBarrier2 ib =
       forDrawing ? gpu::imageBarrier(slot.shaftRows->handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0,
+                                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                     VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0,
                                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                      VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT)
                  : gpu::imageBarrier(slot.shaftRows->handle(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                                      VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                                     VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,  // the composite; the refinement
                                      VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
   gpu::cmdBarriers(dev, cmd, nullptr, 0, &ib, 1);
 }

@@ -221,7 +221,8 @@ TEST(SceneJson, StructDefaultsAreTheDocumentedOnes) {
   EXPECT_TRUE(s.render.splitFoci);
   EXPECT_EQ(s.render.segments, 1u);
   EXPECT_EQ(s.render.slabs, 8u);
-  EXPECT_EQ(s.render.shaftsRowStep, 1u);
+  EXPECT_EQ(s.render.shaftsRowStep, Render::kAutoRowStep);
+  EXPECT_EQ(s.render.shaftsRowTolerance, 0.02);
 }
 
 // Every ```json block of the manual is a valid scene, and its copy of default.json is exact.
@@ -283,6 +284,7 @@ const std::map<std::string, BadCase>& badCases() {
       {"shafts_row_step_too_large.json", {"render.shafts_row_step: must be an integer in [1, 8]", "got 9"}},
       {"shafts_row_tolerance_too_large.json", {"render.shafts_row_tolerance: must be in [0, 1]", "got 2"}},
       {"shafts_row_tolerance_not_a_number.json", {"render.shafts_row_tolerance: expected a number", "\"fine\""}},
+      {"shafts_row_step_not_auto.json", {"render.shafts_row_step: expected \"auto\" or an integer in [1, 8]", "\"sometimes\""}},
       {"shafts_row_step_with_floor.json", {"render.shafts_row_step: 2 interpolates the shafts between rows", "use 1 with a floor or objects"}},
       {"floor_above_the_waves.json", {"floor.depth: must be below the lowest possible surface point", "add up to 0.5 m"}},
       {"floor_albedo_above_one.json", {"floor.albedo: must be in [0, 1] in every channel", "1.5"}},

@@ -17,7 +17,7 @@ const std::vector<Knob>& knobs() {
       {"lod", "auto | off", "proposed, volumes: fewer, larger volumes where they give the same light (flat water: cells of 10 extinction lengths), or the whole grid (render.level_of_detail)"},
       {"lod_pixels", "number >= 0", "proposed, volumes, lod auto, waves: coarsen grid blocks that project to at most this many pixels (0: every cell; render.lod_pixels)"},
       {"lod_attenuation", "number in [0, 10]", "proposed, volumes, lod auto, waves: the pixel budget grows by e^(min(A c d, 4)) for blocks whose light runs d farther than the light at the eye's depth (render.lod_attenuation)"},
-      {"shafts_row_step", "integer in [1, 8]", "proposed, volumes, no floor or objects: the shafts drawn at every Nth row, interpolated between them (render.shafts_row_step)"},
+      {"shafts_row_step", "auto | integer in [1, 8]", "proposed, volumes, no floor or objects: the shafts drawn at every Nth row, interpolated between them (render.shafts_row_step)"},
       {"shafts_row_tolerance", "number in [0, 1]", "row step: pixels between drawn rows drawn again where the interpolation errs by more than this fraction (0: none; render.shafts_row_tolerance)"},
       {"floor", "off | depth [m]", "the sea floor (scene key floor; the scene's albedo, else 0.6, 0.55, 0.45): view rays end on it, its caustics are drawn"},
       {"objects", "on | off", "the scene's submerged objects (scene key objects), or none: what their shadows and shading cost"},
@@ -166,7 +166,7 @@ void apply(const Setting& s, Scene& scene, RenderSettings& rs) {
   } else if (k == "lod_attenuation") {
     scene.render.lodAttenuation = number(k, v);
   } else if (k == "shafts_row_step") {
-    scene.render.shaftsRowStep = integer(k, v, 1);
+    scene.render.shaftsRowStep = v == "auto" ? Render::kAutoRowStep : integer(k, v, 1);
   } else if (k == "shafts_row_tolerance") {
     scene.render.shaftsRowTolerance = number(k, v);
   } else if (k == "quadrature") {

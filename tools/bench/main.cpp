@@ -172,6 +172,7 @@ class References {
     ref.render = Render{};
     ref.render.maxDistance = maxDistance;
     ref.render.method = Method::Reference;
+    ref.render.shaftsRowStep = 1;  // ignored by the reference: fixed, so that the cache's names do not follow its default
     const std::string key = sceneToJson(ref);
     auto it = cache_.find(key);
     if (it != cache_.end()) return it->second;

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -32,10 +33,15 @@ void addSceneOptions(CLI::App& app, RenderOptions& opt) {
                  "render.lod_attenuation)")
       ->check(CLI::Range(0.0, 10.0));
   app.add_option("--shafts-row-step", opt.shaftsRowStep,
-                 "Proposed method, volumes: draw the shafts at every Nth row and interpolate between those rows (1: every row, the "
-                 "default; 2 draws about half the fragments for 0.2 % relative RMSE on the default frame; no floor or objects; "
-                 "overrides render.shafts_row_step)")
-      ->check(CLI::Range(1, 8));
+                 "Proposed method, volumes: draw the shafts at every Nth row (1-8) and interpolate between those rows, drawing again "
+                 "where --shafts-row-tolerance says the interpolation fails; auto (the default): 4 on waves without floor or objects, "
+                 "else 1 (overrides render.shafts_row_step)")
+      ->check([](const std::string& v) -> std::string {
+        if (v == "auto") return "";
+        char* end = nullptr;
+        const long k = std::strtol(v.c_str(), &end, 10);
+        return !v.empty() && *end == '\0' && k >= 1 && k <= 8 ? "" : "expected auto or an integer in [1, 8], got " + v;
+      });
   app.add_option("--shafts-row-tolerance", opt.shaftsRowTolerance,
                  "Row step: draw the pixels between drawn rows again at their own rows where the drawn rows' curvature says the "
                  "interpolation errs by more than this fraction of their light (0: none; default 0.02; overrides "
@@ -95,7 +101,8 @@ void applyOverrides(const RenderOptions& opt, Scene& s) {
   if (opt.shapeTolerance) s.render.shapeTolerance = *opt.shapeTolerance;
   if (opt.lodPixels) s.render.lodPixels = *opt.lodPixels;
   if (opt.lodAttenuation) s.render.lodAttenuation = *opt.lodAttenuation;
-  if (opt.shaftsRowStep) s.render.shaftsRowStep = *opt.shaftsRowStep;
+  if (opt.shaftsRowStep)
+    s.render.shaftsRowStep = *opt.shaftsRowStep == "auto" ? Render::kAutoRowStep : static_cast<uint32_t>(std::stoul(*opt.shaftsRowStep));
   if (opt.shaftsRowTolerance) s.render.shaftsRowTolerance = *opt.shaftsRowTolerance;
   if (opt.focusTolerance) s.render.focusTolerance = *opt.focusTolerance;
   if (!opt.method.empty()) s.render.method = parseMethod(opt.method);

@@ -22,7 +22,7 @@ struct RenderOptions {
   std::optional<double> shapeTolerance, focusTolerance;
   std::optional<double> lodPixels;  // render.lod_pixels
   std::optional<double> lodAttenuation;  // render.lod_attenuation
-  std::optional<uint32_t> shaftsRowStep;  // render.shafts_row_step
+  std::optional<std::string> shaftsRowStep;  // render.shafts_row_step: "auto" or 1..8
   std::optional<double> shaftsRowTolerance;  // render.shafts_row_tolerance
   unsigned threads = 0;           // reference: worker threads (0 = all cores)
   double tolerance = 1e-4;        // reference: relative tolerance per pixel

@@ -491,7 +491,6 @@ Scene Viewer::drawnScene() const {
   s.camera.height = e.height;
   s.render.lodPixels = std::max(s.render.lodPixels, opt_.movingLodPixels);
   s.render.lodAttenuation = std::max(s.render.lodAttenuation, opt_.movingLodAttenuation);
-  s.render.shaftsRowTolerance = 0.0;  // a scene's row step interpolates alone while moving (no refining draw)
   if (opt_.movingResolution > 0) s.surface.resolution = std::min(s.surface.resolution, std::max(opt_.movingResolution, 2u));
   return s;
 }

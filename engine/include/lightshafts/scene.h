@@ -163,8 +163,13 @@ struct Render {
   // the fragments for 0.2 % relative RMSE on the default frame (docs/accuracy.md). Needs a scene
   // without floor and objects; a frame with a host depth, occluders or irradiance output is drawn
   // at every row (FrameStats::shaftsRowStep says what was drawn); the reference ignores it. The
-  // figures above are the interpolation alone (shaftsRowTolerance 0).
-  uint32_t shaftsRowStep = 1;
+  // figures above are the interpolation alone (shaftsRowTolerance 0). kAutoRowStep ("auto" in a
+  // scene file, the default): kAutoRowStepWaves on waves without floor and objects, with the
+  // refinement below keeping every measured scene within 1 % of every row; 1 otherwise (flat
+  // water is exact and cheap at every row; a floor's or objects' edges are not smooth).
+  static constexpr uint32_t kAutoRowStep = 0;
+  static constexpr uint32_t kAutoRowStepWaves = 4;
+  uint32_t shaftsRowStep = kAutoRowStep;
   // At a row step, the pixels between drawn rows where the drawn rows' second difference down the
   // column says the linear interpolation errs by more than this fraction of their light are drawn
   // again at their own row (a second, refining draw of the shafts over those pixels only); 0: none.

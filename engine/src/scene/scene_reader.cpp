@@ -538,9 +538,15 @@ void parseRender(const Json& j, Render& r) {
     r.slabs = static_cast<uint32_t>(n.value);
   }
   if (const Json* v = member(j, "shafts_row_step")) {
-    const Count n = readCount(*v, child(path, "shafts_row_step"), 1);
-    checkCountRange(child(path, "shafts_row_step"), n.value, 1, kMaxShaftsRowStep);
-    r.shaftsRowStep = static_cast<uint32_t>(n.value);
+    if (v->is_string()) {
+      if (v->get<std::string>() != "auto")
+        fail(child(path, "shafts_row_step"), "expected \"auto\" or an integer in [1, " + std::to_string(kMaxShaftsRowStep) + "], got " + describe(*v));
+      r.shaftsRowStep = Render::kAutoRowStep;
+    } else {
+      const Count n = readCount(*v, child(path, "shafts_row_step"), 1);
+      checkCountRange(child(path, "shafts_row_step"), n.value, 1, kMaxShaftsRowStep);
+      r.shaftsRowStep = static_cast<uint32_t>(n.value);
+    }
   }
   if (const Json* v = member(j, "shafts_row_tolerance")) r.shaftsRowTolerance = readNumber(*v, child(path, "shafts_row_tolerance"));
 }

@@ -414,7 +414,7 @@ void validateRender(const Render& r) {
   checkInterval("render.focus_tolerance", r.focusTolerance, 0.01, true, 100.0, true, "");
   checkCountRange("render.segments", r.segments, 1, kMaxSegments);
   checkCountRange("render.slabs", r.slabs, 1, kMaxSlabs);
-  checkCountRange("render.shafts_row_step", r.shaftsRowStep, 1, kMaxShaftsRowStep);
+  if (r.shaftsRowStep != Render::kAutoRowStep) checkCountRange("render.shafts_row_step", r.shaftsRowStep, 1, kMaxShaftsRowStep);
   checkInterval("render.shafts_row_tolerance", r.shaftsRowTolerance, 0.0, true, 1.0, true, "");
 }
 

@@ -134,7 +134,8 @@ OJson renderJson(const Render& r) {
   render["focus_tolerance"] = r.focusTolerance;
   render["segments"] = r.segments;
   render["slabs"] = r.slabs;
-  render["shafts_row_step"] = r.shaftsRowStep;
+  if (r.shaftsRowStep == Render::kAutoRowStep) render["shafts_row_step"] = "auto";
+  else render["shafts_row_step"] = r.shaftsRowStep;
   render["shafts_row_tolerance"] = r.shaftsRowTolerance;
   return render;
 }
