@@ -466,6 +466,10 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
   }
 }
 
+// The rows drawn at row step k of a frame `height` rows tall: those whose centre, (i + 1/2) k, lies
+// inside the frame (a row below the viewport's edge would hold nothing), at least one for k <= height.
+static uint32_t drawnRows(uint32_t height, uint32_t k) { return (2 * height + k - 1) / (2 * k); }
+
 // render.shafts_row_step where the frame allows it: the volumes' fragments, no host depth, occluders
 // or irradiance output (their edges and the host's surfaces are not smooth between rows; the scene's
 // validation refuses a floor and objects), not while counting crossings (a geometric diagnostic of
@@ -479,13 +483,14 @@ uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance,
     const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
     k = waves && !scene.floor && scene.objects.empty() && scene.render.shaftsRowTolerance > 0.0 ? Render::kAutoRowStepWaves : 1;
   }
-  if (k > 1 && scene.render.shaftsRowTolerance > 0.0 && stencilFormat == VK_FORMAT_UNDEFINED) return 1;  // no refinement: every row
+  const bool refine = k > 1 && scene.render.shaftsRowTolerance > 0.0;
+  if (refine && stencilFormat == VK_FORMAT_UNDEFINED) return 1;  // no refinement: every row
+  // The refinement reads the light's second difference off the drawn rows: at least three of them
+  // (a shorter frame is drawn at every row).
+  if (refine && height > 0 && drawnRows(height, k) < 3) return 1;
   return height > 0 ? std::min(k, height) : k;
 }
 
-// The rows drawn at row step k of a frame `height` rows tall: those whose centre, (i + 1/2) k, lies
-// inside the frame (a row below the viewport's edge would hold nothing), at least one for k <= height.
-static uint32_t drawnRows(uint32_t height, uint32_t k) { return (2 * height + k - 1) / (2 * k); }
 
 // A lost device shows in the slot's last queries (the slot is idle by contract, so the read does not
 // wait): record() says so instead of recording into a device that will never run it.
@@ -733,7 +738,7 @@ void Renderer::Impl::beginScope(VkCommandBuffer cmd, const FrameTarget& target, 
     st.imageView = stencil;
     st.imageLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
     st.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
-    st.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    st.storeOp = VK_ATTACHMENT_STORE_OP_NONE;  // no write: the next batch's scope loads the same marks
     ri.pStencilAttachment = &st;
   }
   const VkViewport vp{0, 0, float(target.width), viewportHeight > 0.0f ? viewportHeight : float(target.height), 0, 1};
@@ -825,7 +830,8 @@ void Renderer::Impl::recordRowStencil(VkCommandBuffer cmd, const Slot& slot, uin
                                                           VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
                                                           VK_ACCESS_2_TRANSFER_READ_BIT);
   const VkImageMemoryBarrier2 toCopy = gpu::imageBarrier(slot.rowStencil->handle(), stencilAspects, VK_IMAGE_LAYOUT_UNDEFINED,
-                                                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT,
+                                                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                                         VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
                                                          VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
   gpu::cmdBarriers(dev, cmd, &bytes, 1, &toCopy, 1);
   VkBufferImageCopy region{};

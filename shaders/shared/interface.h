@@ -150,7 +150,8 @@ LIGHTSHAFTS_CONST uint kBindingShaftRows = 12;
 // The row step's refinement (per slot): an r32f image of the frame's size, 1 where the pixel's
 // shafts are drawn again at its own row (the drawn rows' curvature says the interpolation there
 // errs by more than render.shafts_row_tolerance), 0 where the composite interpolates (a storage
-// image in row_refine.comp, sampled by volumes.frag and the composite); and the marked tiles
+// image in row_refine.comp, sampled by the composite; the refining draw tests the same marks as
+// stencil, kBindingRowStencil); and the marked tiles
 // (kRowTile): uint[tilesX * tilesY] marks, then their summed-area table uint[(tilesX + 1) * (tilesY + 1)].
 LIGHTSHAFTS_CONST uint kBindingRowFlags = 13;
 LIGHTSHAFTS_CONST uint kBindingRowTiles = 14;

@@ -168,13 +168,15 @@ TEST_F(GpuTest, RowRefinementAtATinyToleranceDrawsEveryRow) {
 // 640 x 480); the refinement draws those pixels again. It changes only the pixels it marks (the
 // others are the interpolation's, bit for bit), and it brings the error down. Measured at 160 x 120,
 // 65^2, k = 4 (the caustics are thinner in pixels than at 640 x 480): the interpolation 6.8 %
-// relative RMSE against every row, refined at 0.02 0.80 %, 41 % of the pixels drawn again.
+// relative RMSE against every row, refined at 0.02 0.70 % (0.80 % before the extrapolated rows'
+// estimate was weighed by |w (w - 1)| / 2; 1.2 % with the interior differences alone at the edges),
+// 41 % of the pixels drawn again.
 TEST_F(GpuTest, RowRefinementBoundsTheInterpolationsError) {
   const ImageRgb full = renderGpu(choppy(1, 0.0)).image;
   const ImageRgb plain = renderGpu(choppy(4, 0.0)).image, refined = renderGpu(choppy(4, 0.02)).image;
   const ErrorStats a = compareImages(plain, full, 0.01), b = compareImages(refined, full, 0.01);
   EXPECT_LE(b.relRmse, 0.5 * a.relRmse) << "interpolated " << a.describe() << "; refined " << b.describe();
-  EXPECT_LE(b.relRmse, 0.012) << b.describe();
+  EXPECT_LE(b.relRmse, 0.009) << b.describe();
   const double changed = differingFraction(refined, plain);
   EXPECT_GT(changed, 0.005);  // some pixels were drawn again ...
   EXPECT_LT(changed, 0.6);    // ... not all

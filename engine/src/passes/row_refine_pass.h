@@ -3,7 +3,8 @@
 // composite's linear interpolation errs by more than the tolerance, and the kRowTile tiles that
 // hold them, with the tiles' summed-area table (shaders/row_refine.comp). The shafts pass then
 // draws those pixels again at their own rows (volumes.vert drops the triangles that meet no marked
-// tile; volumes.frag the unmarked pixels), and the composite leaves them out of its interpolation.
+// tile; an early stencil test, of the marks the caller copies in, the unmarked pixels), and the
+// composite leaves them out of its interpolation.
 // Reads: FrameUniforms, the drawn rows. Writes: the slot's mark image and tile buffer.
 #pragma once
 
