@@ -154,6 +154,8 @@ struct Renderer::Impl {
   void planBatches(const Slot& slot);
   void ensureVariants(bool depth, bool occluders, bool irradiance, uint32_t rowStep);
   uint32_t rowStepFor(bool depth, bool occluders, bool irradiance, uint32_t height) const;
+  // Whether a frame drawn at row step k refines it (render.shafts_row_tolerance > 0).
+  bool refinesAt(uint32_t k) const { return k > 1 && scene.render.shaftsRowTolerance > 0.0; }
   void recordFrame(VkCommandBuffer cmd, const FrameInputs& frame);
   passes::FrameBuffers prepareSlot(const FrameInputs& frame, const frame::HostImages& host);
   void recordPlaceholderLayout(VkCommandBuffer cmd);
@@ -446,7 +448,7 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
   sv.receivers = sv.objects || s.floor.has_value();
   sv.occluders = occluders;
   sv.irradiance = irradiance && sv.decomposition == 0;
-  sv.rowRefine = rowStep > 1 && s.render.shaftsRowTolerance > 0.0 && sv.decomposition == 0;
+  sv.rowRefine = refinesAt(rowStep) && sv.decomposition == 0;
   sv.stencilFormat = sv.rowRefine ? stencilFormat : VK_FORMAT_UNDEFINED;
   if (!shaftsPass || !(shaftsPass->variant() == sv)) {
     retire(std::move(shaftsPass));
@@ -466,6 +468,12 @@ void Renderer::Impl::ensureVariants(bool depth, bool occluders, bool irradiance,
   }
 }
 
+// Waves with height (flat water has none, or all of amplitude 0): the level of detail's quadtree and
+// the automatic row step are for them.
+static bool hasWaves(const Scene& s) {
+  return std::any_of(s.surface.waves.begin(), s.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
+}
+
 // The rows drawn at row step k of a frame `height` rows tall: those whose centre, (i + 1/2) k, lies
 // inside the frame (a row below the viewport's edge would hold nothing), at least one for k <= height.
 static uint32_t drawnRows(uint32_t height, uint32_t k) { return (2 * height + k - 1) / (2 * k); }
@@ -480,10 +488,10 @@ uint32_t Renderer::Impl::rowStepFor(bool depth, bool occluders, bool irradiance,
   if (!volumes || depth || occluders || irradiance || shading == gpu::kShadingCount || !colorSampled) return 1;
   uint32_t k = scene.render.shaftsRowStep;
   if (k == Render::kAutoRowStep) {  // waves without floor and objects, refined; else every row
-    const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
+    const bool waves = hasWaves(scene);
     k = waves && !scene.floor && scene.objects.empty() && scene.render.shaftsRowTolerance > 0.0 ? Render::kAutoRowStepWaves : 1;
   }
-  const bool refine = k > 1 && scene.render.shaftsRowTolerance > 0.0;
+  const bool refine = refinesAt(k);
   if (refine && stencilFormat == VK_FORMAT_UNDEFINED) return 1;  // no refinement: every row
   // The refinement reads the light's second difference off the drawn rows: at least three of them
   // (a shorter frame is drawn at every row).
@@ -565,7 +573,7 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   slot.rowStep = rowStepFor(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, frame.color.height);
   ensureVariants(frame.depth != nullptr, frame.occluders != nullptr, frame.irradiance != nullptr, slot.rowStep);
   // Waves under level_of_detail auto: the view's restricted quadtree (flat water has drawnScene's grid).
-  const bool waves = std::any_of(scene.surface.waves.begin(), scene.surface.waves.end(), [](const Wave& w) { return w.amplitude != 0.0; });
+  const bool waves = hasWaves(scene);
   const bool lodEnabled = waves && scene.render.levelOfDetail == LevelOfDetail::Auto && scene.render.method == Method::Proposed &&
                           scene.render.decomposition == Decomposition::Volumes;
   const frame::FrameLod lod = lodBuffers->prepare(scene, lodEnabled, frame.irradiance != nullptr, frame.slot, frame.color.height, sceneVersion,
@@ -592,7 +600,7 @@ passes::FrameBuffers Renderer::Impl::prepareSlot(const FrameInputs& frame, const
   }
   // The refinement: marks of the frame's size and its tiles (the tile buffer stays, a placeholder
   // of one table entry, when the frame is not refined; the marks go).
-  slot.rowRefine = slot.rowStep > 1 && scene.render.shaftsRowTolerance > 0.0;
+  slot.rowRefine = refinesAt(slot.rowStep);
   const uint32_t tilesX = slot.rowRefine ? (frame.color.width + gpu::kRowTile - 1) / gpu::kRowTile : 0,
                  tilesY = slot.rowRefine ? (frame.color.height + gpu::kRowTile - 1) / gpu::kRowTile : 0;
   u.rowTolerance = slot.rowRefine ? float(scene.render.shaftsRowTolerance) : 0.0f;
