@@ -188,6 +188,23 @@ TEST_F(GpuTest, RowRefinementBoundsTheInterpolationsError) {
   EXPECT_LE(worst, 1e-5) << worst;
 }
 
+// The default, "auto": every 4th row, refined, on waves without floor or objects; every row on flat
+// water, with a floor, or with the refinement off (FrameStats says what was drawn).
+TEST_F(GpuTest, AutoRowStepDrawsEveryFourthRowOnlyOnWavesWithoutReceivers) {
+  Scene waves = smallDefaultScene(160, 120, 33);
+  ASSERT_EQ(waves.render.shaftsRowStep, Render::kAutoRowStep);
+  EXPECT_EQ(renderGpu(waves).stats.shaftsRowStep, Render::kAutoRowStepWaves);
+  Scene flat = waves;
+  for (Wave& w : flat.surface.waves) w.amplitude = 0.0;
+  EXPECT_EQ(renderGpu(flat).stats.shaftsRowStep, 1u);
+  Scene floor = waves;
+  floor.floor = Floor{};
+  EXPECT_EQ(renderGpu(floor).stats.shaftsRowStep, 1u);
+  Scene off = waves;
+  off.render.shaftsRowTolerance = 0.0;
+  EXPECT_EQ(renderGpu(off).stats.shaftsRowStep, 1u);
+}
+
 TEST_F(GpuTest, RowRefinementIsDeterministic) {
   const ImageRgb a = renderGpu(choppy(4, 0.02)).image, b = renderGpu(choppy(4, 0.02)).image;
   EXPECT_TRUE(a.rgb == b.rgb);
